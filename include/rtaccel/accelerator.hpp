@@ -1,0 +1,82 @@
+// The one runtime interface over every acceleration structure.
+//
+// The virtual functions are crossed once per batch of rays; inside, each
+// structure runs its own inline traversal. Batch queries are split across a
+// oneTBB thread pool of `BuildOptions::threads` threads; every ray is traced
+// independently, so the results do not depend on the thread count.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "rtaccel/geometry.hpp"
+#include "rtaccel/mesh.hpp"
+
+namespace rtaccel {
+
+struct BuildOptions {
+  std::string accel = "bvh-sah";  // see accelerator_names()
+  unsigned threads = 0;           // 0: all hardware threads
+
+  // BVH builders.
+  unsigned max_leaf_size = 4;  // bvh-median: split while a node holds more; bvh-sah: never exceed
+  unsigned max_depth = 64;     // a node at this depth becomes a leaf (at most 64)
+  unsigned sah_bins = 16;      // binned SAH: bins per axis (Wald 2007 uses 16-32; 2..64 allowed)
+  // SAH cost model (Goldsmith and Salmon 1987; MacDonald and Booth 1990):
+  // cost(node) = traversal_cost + sum over children of area(child)/area(node) * cost(child),
+  // cost(leaf) = triangle_cost * triangles.
+  float sah_traversal_cost = 1.0f;
+  float sah_triangle_cost = 1.0f;
+};
+
+struct AccelStats {
+  std::string accel;
+  std::size_t triangles = 0;        // triangles in the mesh
+  std::size_t valid_triangles = 0;  // triangles the structure holds
+  std::size_t nodes = 0;            // all nodes, leaves included
+  std::size_t leaves = 0;
+  unsigned max_depth = 0;  // root has depth 0
+  double mean_leaf_triangles = 0;
+  std::size_t max_leaf_triangles = 0;
+  std::size_t node_bytes = 0;
+  std::size_t index_bytes = 0;     // maps from leaf order back to mesh triangle index
+  std::size_t triangle_bytes = 0;  // precomputed triangle data for the intersection test
+  std::size_t total_bytes() const { return node_bytes + index_bytes + triangle_bytes; }
+  double bytes_per_triangle() const {
+    return valid_triangles == 0 ? 0.0 : double(total_bytes()) / double(valid_triangles);
+  }
+  std::size_t bytes_per_node = 0;
+  double sah_cost = 0;  // with the cost constants below; 0 where not meaningful
+  float sah_traversal_cost = 0;
+  float sah_triangle_cost = 0;
+  double build_ms = 0;
+};
+
+class Accelerator {
+ public:
+  virtual ~Accelerator() = default;
+  // Closest hit of each ray; hits.size() must equal rays.size().
+  virtual void intersect(std::span<const Ray> rays, std::span<Hit> hits) const = 0;
+  // Any hit: occluded[i] = 1 when ray i hits some triangle within [tmin, tmax].
+  virtual void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const = 0;
+  virtual AccelStats stats() const = 0;
+};
+
+// Thrown for an unknown accelerator name or an option out of range.
+class InvalidOptions : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+// The registered names, in the order the tools list them.
+std::vector<std::string> accelerator_names();
+
+// Builds the structure named by options.accel over the mesh's valid
+// triangles (see TriangleMesh::validate). The mesh may be destroyed after.
+std::unique_ptr<Accelerator> make_accelerator(const TriangleMesh& mesh, const BuildOptions& options);
+
+}  // namespace rtaccel

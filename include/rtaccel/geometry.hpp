@@ -1,0 +1,109 @@
+// Basic geometry: vectors, boxes, rays and hits.
+// Ray and Hit have exactly the layout of the .rays / .hits file records
+// (see docs/file-formats.md), so a file body can be viewed as std::span<Ray>.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+namespace rtaccel {
+
+struct Vec3f {
+  float x = 0, y = 0, z = 0;
+
+  constexpr Vec3f() = default;
+  constexpr Vec3f(float x_, float y_, float z_) : x(x_), y(y_), z(z_) {}
+  constexpr explicit Vec3f(float s) : x(s), y(s), z(s) {}
+
+  constexpr float operator[](int axis) const { return axis == 0 ? x : (axis == 1 ? y : z); }
+  constexpr float& operator[](int axis) { return axis == 0 ? x : (axis == 1 ? y : z); }
+
+  constexpr Vec3f operator+(Vec3f o) const { return {x + o.x, y + o.y, z + o.z}; }
+  constexpr Vec3f operator-(Vec3f o) const { return {x - o.x, y - o.y, z - o.z}; }
+  constexpr Vec3f operator*(Vec3f o) const { return {x * o.x, y * o.y, z * o.z}; }
+  constexpr Vec3f operator*(float s) const { return {x * s, y * s, z * s}; }
+  constexpr Vec3f operator/(float s) const { return {x / s, y / s, z / s}; }
+  constexpr Vec3f operator-() const { return {-x, -y, -z}; }
+  constexpr Vec3f& operator+=(Vec3f o) { x += o.x; y += o.y; z += o.z; return *this; }
+  constexpr Vec3f& operator-=(Vec3f o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
+  constexpr Vec3f& operator*=(float s) { x *= s; y *= s; z *= s; return *this; }
+  constexpr bool operator==(const Vec3f&) const = default;
+};
+
+constexpr Vec3f operator*(float s, Vec3f v) { return v * s; }
+constexpr float dot(Vec3f a, Vec3f b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+constexpr Vec3f cross(Vec3f a, Vec3f b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline float length(Vec3f v) { return std::sqrt(dot(v, v)); }
+inline Vec3f normalize(Vec3f v) { return v / length(v); }
+constexpr Vec3f min(Vec3f a, Vec3f b) { return {std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)}; }
+constexpr Vec3f max(Vec3f a, Vec3f b) { return {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}; }
+inline bool is_finite(Vec3f v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+inline bool has_nan(Vec3f v) { return std::isnan(v.x) || std::isnan(v.y) || std::isnan(v.z); }
+
+// Axis-aligned box. The default box is empty (min > max) and absorbs any
+// point or box it is extended by.
+struct Aabb {
+  Vec3f min{std::numeric_limits<float>::infinity()};
+  Vec3f max{-std::numeric_limits<float>::infinity()};
+
+  static constexpr Aabb empty() { return {}; }
+  constexpr bool is_empty() const { return min.x > max.x || min.y > max.y || min.z > max.z; }
+  constexpr void extend(Vec3f p) { min = rtaccel::min(min, p); max = rtaccel::max(max, p); }
+  constexpr void extend(const Aabb& b) { min = rtaccel::min(min, b.min); max = rtaccel::max(max, b.max); }
+  constexpr Vec3f extent() const { return max - min; }
+  constexpr Vec3f center() const { return (min + max) * 0.5f; }
+  constexpr int largest_axis() const {
+    const Vec3f e = extent();
+    return (e.x >= e.y && e.x >= e.z) ? 0 : (e.y >= e.z ? 1 : 2);
+  }
+  // Half the surface area: the SAH only ever uses ratios of areas.
+  constexpr float half_area() const {
+    if (is_empty()) return 0.0f;
+    const Vec3f e = extent();
+    return e.x * e.y + e.y * e.z + e.z * e.x;
+  }
+};
+
+// One record of a .rays file: 32 bytes. Directions need not be normalized;
+// t is measured in units of dir. A ray reports hits with tmin <= t <= tmax.
+struct Ray {
+  Vec3f org;
+  float tmin = 0.0f;
+  Vec3f dir;
+  float tmax = std::numeric_limits<float>::infinity();
+};
+
+inline constexpr std::uint32_t kInvalidPrim = 0xFFFFFFFFu;
+
+// One record of a .hits file: 16 bytes. prim is the triangle's index in the
+// mesh; u and v are the barycentric weights of its second and third vertex.
+// A miss has t = +inf, prim = kInvalidPrim, u = v = 0.
+struct Hit {
+  float t = std::numeric_limits<float>::infinity();
+  std::uint32_t prim = kInvalidPrim;
+  float u = 0.0f;
+  float v = 0.0f;
+
+  constexpr bool is_hit() const { return prim != kInvalidPrim; }
+};
+
+static_assert(sizeof(Vec3f) == 12);
+static_assert(sizeof(Ray) == 32 && alignof(Ray) == 4);
+static_assert(offsetof(Ray, org) == 0 && offsetof(Ray, tmin) == 12);
+static_assert(offsetof(Ray, dir) == 16 && offsetof(Ray, tmax) == 28);
+static_assert(sizeof(Hit) == 16);
+static_assert(offsetof(Hit, t) == 0 && offsetof(Hit, prim) == 4);
+static_assert(offsetof(Hit, u) == 8 && offsetof(Hit, v) == 12);
+
+// A ray that can never hit anything: a NaN anywhere, or an empty t-interval.
+inline bool is_degenerate_ray(const Ray& ray) {
+  return has_nan(ray.org) || has_nan(ray.dir) || std::isnan(ray.tmin) || std::isnan(ray.tmax) ||
+         !(ray.tmin <= ray.tmax);
+}
+
+}  // namespace rtaccel

@@ -1,0 +1,18 @@
+# The core library: structures and single-ray queries (standard library only),
+# batch queries on oneTBB.
+add_library(rtaccel
+  mesh.cpp
+  accelerator.cpp
+  naive/naive_accelerator.cpp
+  bvh/median_builder.cpp
+  bvh/binned_sah_builder.cpp
+  bvh/bvh2.cpp
+  bvh/bvh2_accelerator.cpp
+)
+add_library(rtaccel::rtaccel ALIAS rtaccel)
+target_include_directories(rtaccel PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(rtaccel PUBLIC cxx_std_20)
+target_link_libraries(rtaccel PRIVATE TBB::tbb)
+rtaccel_set_warnings(rtaccel)

@@ -1,0 +1,17 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Core structure tests: every accelerator against naive, hand-built cases.
+add_executable(rtaccel_core_tests
+  core/geometry_test.cpp
+  core/mesh_test.cpp
+  core/hand_built_cases_test.cpp
+  core/agreement_test.cpp
+)
+target_link_libraries(rtaccel_core_tests PRIVATE rtaccel rtaccel_io GTest::gtest_main)
+rtaccel_set_warnings(rtaccel_core_tests)
+gtest_discover_tests(rtaccel_core_tests DISCOVERY_TIMEOUT 60)
+
+if(RTACCEL_BUILD_TOOLS)
+  add_subdirectory(io)
+endif()
