@@ -1,1 +1,78 @@
-// placeholder
+#include "rtaccel/accelerator.hpp"
+
+#include <chrono>
+#include <functional>
+
+#include "bvh/bvh2_accelerator.hpp"
+#include "naive/naive_accelerator.hpp"
+#include "rtaccel/bvh/binned_sah_builder.hpp"
+#include "rtaccel/bvh/median_builder.hpp"
+#include "rtaccel/bvh/traverse.hpp"
+
+namespace rtaccel {
+
+namespace {
+
+using Factory = std::function<std::unique_ptr<Accelerator>(const TriangleMesh&, const BuildOptions&)>;
+
+template <class Builder>
+Factory bvh2_factory(const char* name) {
+  return [name](const TriangleMesh& mesh, const BuildOptions& options) -> std::unique_ptr<Accelerator> {
+    const auto start = std::chrono::steady_clock::now();
+    bvh::Bvh2 tree = Builder(options).build(mesh);
+    const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return std::make_unique<bvh::Bvh2Accelerator>(name, std::move(tree), mesh, options, build_ms);
+  };
+}
+
+struct Registration {
+  const char* name;
+  Factory make;
+};
+
+const std::vector<Registration>& registry() {
+  static const std::vector<Registration> entries = {
+      {"naive",
+       [](const TriangleMesh& mesh, const BuildOptions& options) -> std::unique_ptr<Accelerator> {
+         return std::make_unique<naive::NaiveAccelerator>(mesh, options);
+       }},
+      {"bvh-median", bvh2_factory<bvh::ObjectMedianBuilder>("bvh-median")},
+      {"bvh-sah", bvh2_factory<bvh::BinnedSahBuilder>("bvh-sah")},
+  };
+  return entries;
+}
+
+void check_range(const char* option, double value, double low, double high) {
+  if (!(value >= low && value <= high))
+    throw InvalidOptions(std::string(option) + " must be in [" + std::to_string(low) + ", " + std::to_string(high) +
+                         "], got " + std::to_string(value));
+}
+
+void validate(const BuildOptions& options) {
+  check_range("max_leaf_size", options.max_leaf_size, 1, 1 << 20);
+  check_range("sah_max_leaf_size", options.sah_max_leaf_size, 1, 1 << 20);
+  check_range("max_depth", options.max_depth, 1, bvh::kTraversalStackSize);
+  check_range("sah_bins", options.sah_bins, 2, 64);
+  check_range("sah_traversal_cost", options.sah_traversal_cost, 0, 1e6);
+  check_range("sah_triangle_cost", options.sah_triangle_cost, 1e-6, 1e6);
+  check_range("threads", options.threads, 0, 4096);
+}
+
+}  // namespace
+
+std::vector<std::string> accelerator_names() {
+  std::vector<std::string> names;
+  for (const Registration& entry : registry()) names.emplace_back(entry.name);
+  return names;
+}
+
+std::unique_ptr<Accelerator> make_accelerator(const TriangleMesh& mesh, const BuildOptions& options) {
+  validate(options);
+  for (const Registration& entry : registry())
+    if (options.accel == entry.name) return entry.make(mesh, options);
+  std::string known;
+  for (const Registration& entry : registry()) known += (known.empty() ? "" : ", ") + std::string(entry.name);
+  throw InvalidOptions("unknown accelerator '" + options.accel + "' (known: " + known + ")");
+}
+
+}  // namespace rtaccel

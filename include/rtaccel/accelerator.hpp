@@ -23,8 +23,9 @@ struct BuildOptions {
   unsigned threads = 0;           // 0: all hardware threads
 
   // BVH builders.
-  unsigned max_leaf_size = 4;  // bvh-median: split while a node holds more; bvh-sah: never exceed
-  unsigned max_depth = 64;     // a node at this depth becomes a leaf (at most 64)
+  unsigned max_leaf_size = 4;       // bvh-median: a node with more triangles is split
+  unsigned sah_max_leaf_size = 8;   // bvh-sah: a leaf never holds more (except at max_depth)
+  unsigned max_depth = 64;          // a node at this depth becomes a leaf (1..64)
   unsigned sah_bins = 16;      // binned SAH: bins per axis (Wald 2007 uses 16-32; 2..64 allowed)
   // SAH cost model (Goldsmith and Salmon 1987; MacDonald and Booth 1990):
   // cost(node) = traversal_cost + sum over children of area(child)/area(node) * cost(child),

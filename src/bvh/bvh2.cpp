@@ -1,1 +1,65 @@
-// placeholder
+#include <algorithm>
+
+#include "rtaccel/bvh/build_input.hpp"
+
+namespace rtaccel::bvh {
+
+std::vector<BuildPrimitive> make_build_primitives(const TriangleMesh& mesh) {
+  const MeshValidation validation = mesh.validate();
+  std::vector<BuildPrimitive> primitives;
+  primitives.reserve(validation.valid);
+  for (std::size_t i = 0; i < mesh.indices.size(); ++i) {
+    if (validation.flags[i] != TriangleFlag::valid) continue;
+    BuildPrimitive primitive;
+    for (std::uint32_t vertex : mesh.indices[i]) primitive.bounds.extend(mesh.positions[vertex]);
+    // Halve before adding so that boxes near the float range do not overflow.
+    primitive.centroid = primitive.bounds.min * 0.5f + primitive.bounds.max * 0.5f;
+    primitive.triangle_id = static_cast<std::uint32_t>(i);
+    primitives.push_back(primitive);
+  }
+  return primitives;
+}
+
+void store_leaf_triangles(const TriangleMesh& mesh, std::span<const BuildPrimitive> leaf_order, Bvh2& bvh) {
+  bvh.triangles.resize(leaf_order.size());
+  bvh.triangle_ids.resize(leaf_order.size());
+  for (std::size_t i = 0; i < leaf_order.size(); ++i) {
+    const std::uint32_t id = leaf_order[i].triangle_id;
+    const auto& tri = mesh.indices[id];
+    bvh.triangles[i] =
+        PrecomputedTriangle::from_vertices(mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]);
+    bvh.triangle_ids[i] = id;
+  }
+}
+
+Bvh2Shape measure_shape(const Bvh2& bvh, float traversal_cost, float triangle_cost) {
+  Bvh2Shape shape;
+  if (bvh.nodes.empty()) return shape;
+  shape.nodes = bvh.nodes.size();
+  double inner_area = 0, leaf_area_times_triangles = 0;
+  std::size_t leaf_triangles = 0;
+  // Depth of each node, propagated from parent to children (children always
+  // come after their parent in the array).
+  std::vector<unsigned> depth(bvh.nodes.size(), 0);
+  for (std::size_t i = 0; i < bvh.nodes.size(); ++i) {
+    const Bvh2Node& node = bvh.nodes[i];
+    const double area = node.bounds().half_area();
+    shape.max_depth = std::max(shape.max_depth, depth[i]);
+    if (node.is_leaf()) {
+      ++shape.leaves;
+      leaf_triangles += node.triangle_count;
+      shape.max_leaf_triangles = std::max<std::size_t>(shape.max_leaf_triangles, node.triangle_count);
+      leaf_area_times_triangles += area * node.triangle_count;
+    } else {
+      inner_area += area;
+      depth[node.first_index] = depth[node.first_index + 1] = depth[i] + 1;
+    }
+  }
+  shape.mean_leaf_triangles = double(leaf_triangles) / double(shape.leaves);
+  const double root_area = bvh.nodes[0].bounds().half_area();
+  if (root_area > 0)
+    shape.sah_cost = (traversal_cost * inner_area + triangle_cost * leaf_area_times_triangles) / root_area;
+  return shape;
+}
+
+}  // namespace rtaccel::bvh

@@ -1,0 +1,72 @@
+// A built binary BVH over a triangle mesh, with inline single-ray queries for
+// embedding. Build one with ObjectMedianBuilder or BinnedSahBuilder.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "rtaccel/bvh/node.hpp"
+#include "rtaccel/bvh/traverse.hpp"
+#include "rtaccel/mesh.hpp"
+#include "rtaccel/triangle.hpp"
+
+namespace rtaccel::bvh {
+
+struct Bvh2 {
+  std::vector<Bvh2Node> nodes;                // nodes[0] is the root; empty for an empty mesh
+  std::vector<PrecomputedTriangle> triangles;  // in leaf order
+  std::vector<std::uint32_t> triangle_ids;     // leaf order -> triangle index in the mesh
+
+  // Closest hit (Hit{} on a miss). NaN rays and rays with tmin > tmax miss.
+  template <class Counters = NoTraversalCounters>
+  Hit intersect(const Ray& ray, Counters&& counters = {}) const {
+    Hit hit;
+    if (is_degenerate_ray(ray)) return hit;
+    traverse<Query::closest>(
+        nodes, ray,
+        [&](std::uint32_t first, std::uint32_t count, float& tmax) {
+          bool found = false;
+          TriangleHit candidate;
+          for (std::uint32_t i = first; i < first + count; ++i) {
+            if (intersect_triangle(triangles[i], ray.org, ray.dir, ray.tmin, tmax, candidate)) {
+              tmax = candidate.t;
+              hit = {candidate.t, triangle_ids[i], candidate.u, candidate.v};
+              found = true;
+            }
+          }
+          return found;
+        },
+        counters);
+    return hit;
+  }
+
+  // Any hit within [tmin, tmax]; stops at the first one found.
+  template <class Counters = NoTraversalCounters>
+  bool occluded(const Ray& ray, Counters&& counters = {}) const {
+    if (is_degenerate_ray(ray)) return false;
+    return traverse<Query::any>(
+        nodes, ray,
+        [&](std::uint32_t first, std::uint32_t count, float& tmax) {
+          TriangleHit candidate;
+          for (std::uint32_t i = first; i < first + count; ++i)
+            if (intersect_triangle(triangles[i], ray.org, ray.dir, ray.tmin, tmax, candidate)) return true;
+          return false;
+        },
+        counters);
+  }
+};
+
+// Shape of a built tree, for AccelStats.
+struct Bvh2Shape {
+  std::size_t nodes = 0, leaves = 0;
+  unsigned max_depth = 0;
+  std::size_t max_leaf_triangles = 0;
+  double mean_leaf_triangles = 0;
+  // Goldsmith-Salmon SAH cost: (traversal_cost * sum of inner node areas +
+  // triangle_cost * sum of leaf area * leaf triangles) / root area.
+  double sah_cost = 0;
+};
+Bvh2Shape measure_shape(const Bvh2& bvh, float traversal_cost, float triangle_cost);
+
+}  // namespace rtaccel::bvh
