@@ -7,6 +7,7 @@ add_executable(rtaccel_core_tests
   core/mesh_test.cpp
   core/hand_built_cases_test.cpp
   core/agreement_test.cpp
+  core/bvh_structure_test.cpp
 )
 target_link_libraries(rtaccel_core_tests PRIVATE rtaccel rtaccel_io GTest::gtest_main)
 rtaccel_set_warnings(rtaccel_core_tests)
@@ -14,4 +15,8 @@ gtest_discover_tests(rtaccel_core_tests DISCOVERY_TIMEOUT 60)
 
 if(RTACCEL_BUILD_TOOLS)
   add_subdirectory(io)
+  add_subdirectory(gen)
+  add_subdirectory(cli)
 endif()
+add_subdirectory(consumer)
+add_subdirectory(embree)
