@@ -8,6 +8,8 @@ add_library(rtaccel
   bvh/binned_sah_builder.cpp
   bvh/bvh2.cpp
   bvh/bvh2_accelerator.cpp
+  grid/grid_builder.cpp
+  grid/grid_accelerator.cpp
 )
 add_library(rtaccel::rtaccel ALIAS rtaccel)
 target_include_directories(rtaccel PUBLIC

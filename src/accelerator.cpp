@@ -4,6 +4,7 @@
 #include <functional>
 
 #include "bvh/bvh2_accelerator.hpp"
+#include "grid/grid_accelerator.hpp"
 #include "naive/naive_accelerator.hpp"
 #include "rtaccel/bvh/binned_sah_builder.hpp"
 #include "rtaccel/bvh/median_builder.hpp"
@@ -38,6 +39,10 @@ const std::vector<Registration>& registry() {
        }},
       {"bvh-median", bvh2_factory<bvh::ObjectMedianBuilder>("bvh-median")},
       {"bvh-sah", bvh2_factory<bvh::BinnedSahBuilder>("bvh-sah")},
+      {"grid",
+       [](const TriangleMesh& mesh, const BuildOptions& options) -> std::unique_ptr<Accelerator> {
+         return std::make_unique<grid::GridAccelerator>(mesh, options);
+       }},
   };
   return entries;
 }
@@ -56,6 +61,8 @@ void validate(const BuildOptions& options) {
   check_range("sah_traversal_cost", options.sah_traversal_cost, 0, 1e6);
   check_range("sah_triangle_cost", options.sah_triangle_cost, 1e-6, 1e6);
   check_range("threads", options.threads, 0, 4096);
+  check_range("grid_lambda", options.grid_lambda, 1e-3, 1e3);
+  check_range("grid_max_cells", double(options.grid_max_cells), 1, double(std::size_t{1} << 30));
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 // independently, so the results do not depend on the thread count.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -32,6 +33,11 @@ struct BuildOptions {
   // cost(leaf) = triangle_cost * triangles.
   float sah_traversal_cost = 1.0f;
   float sah_triangle_cost = 1.0f;
+
+  // Uniform grid: about grid_lambda * triangles cells (Cleary and Wyvill 1988),
+  // never more than grid_max_cells.
+  float grid_lambda = 4.0f;
+  std::size_t grid_max_cells = std::size_t{1} << 24;
 };
 
 struct AccelStats {
@@ -55,6 +61,11 @@ struct AccelStats {
   float sah_traversal_cost = 0;
   float sah_triangle_cost = 0;
   double build_ms = 0;
+
+  // Uniform grid only (nodes counts its cells, leaves its non-empty cells).
+  std::array<int, 3> cells_per_axis{0, 0, 0};
+  double empty_cell_fraction = 0;
+  double references_per_triangle = 0;
 };
 
 class Accelerator {

@@ -1,0 +1,21 @@
+#pragma once
+
+#include "rtaccel/accelerator.hpp"
+#include "rtaccel/grid/uniform_grid.hpp"
+
+namespace rtaccel::grid {
+
+class GridAccelerator final : public Accelerator {
+ public:
+  GridAccelerator(const TriangleMesh& mesh, const BuildOptions& options);
+  void intersect(std::span<const Ray> rays, std::span<Hit> hits) const override;
+  void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const override;
+  AccelStats stats() const override { return stats_; }
+
+ private:
+  UniformGrid grid_;
+  unsigned threads_;
+  AccelStats stats_;
+};
+
+}  // namespace rtaccel::grid

@@ -1,0 +1,179 @@
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "rtaccel/grid/triangle_box_overlap.hpp"
+#include "rtaccel/grid/uniform_grid.hpp"
+
+namespace rtaccel::grid {
+
+namespace {
+
+// Cells are enlarged by this fraction of their size when triangles are
+// inserted, so that rounding in the DDA's cell arithmetic (which is far
+// smaller) can never step past a cell that a triangle touches.
+constexpr float kInsertionMargin = 1e-3f;
+
+struct CellRange {
+  int lo[3], hi[3];
+};
+
+class GridInserter {
+ public:
+  explicit GridInserter(const UniformGrid& grid) : grid_(grid) {
+    for (int axis = 0; axis < 3; ++axis) inverse_cell_size_[axis] = 1.0f / grid.cell_size[axis];
+    half_cell_ = grid.cell_size * (0.5f * (1.0f + 2.0f * kInsertionMargin));
+  }
+
+  // Calls emit(cell_index) for every cell the (enlarged-cell) test says the
+  // triangle overlaps, in increasing cell order.
+  template <class Emit>
+  void for_each_cell(const PrecomputedTriangle& tri, Emit&& emit) const {
+    const Vec3f a = tri.v0, b = tri.v0 + tri.edge1, c = tri.v0 + tri.edge2;
+    const CellRange range = cell_range(a, b, c);
+    const bool single_cell = range.lo[0] == range.hi[0] && range.lo[1] == range.hi[1] && range.lo[2] == range.hi[2];
+    const std::size_t nx = std::size_t(grid_.cells_per_axis[0]);
+    const std::size_t nxy = nx * std::size_t(grid_.cells_per_axis[1]);
+    for (int z = range.lo[2]; z <= range.hi[2]; ++z)
+      for (int y = range.lo[1]; y <= range.hi[1]; ++y)
+        for (int x = range.lo[0]; x <= range.hi[0]; ++x) {
+          if (!single_cell) {
+            const Vec3f center = grid_.bounds.min + grid_.cell_size * Vec3f(float(x) + 0.5f, float(y) + 0.5f, float(z) + 0.5f);
+            if (!triangle_overlaps_box(a, b, c, center, half_cell_)) continue;
+          }
+          emit(std::size_t(x) + nx * std::size_t(y) + nxy * std::size_t(z));
+        }
+  }
+
+ private:
+  CellRange cell_range(Vec3f a, Vec3f b, Vec3f c) const {
+    CellRange range{};
+    for (int axis = 0; axis < 3; ++axis) {
+      const float lo = std::min({a[axis], b[axis], c[axis]}) - grid_.bounds.min[axis];
+      const float hi = std::max({a[axis], b[axis], c[axis]}) - grid_.bounds.min[axis];
+      const int last = grid_.cells_per_axis[axis] - 1;
+      range.lo[axis] = std::clamp(int(std::floor(lo * inverse_cell_size_[axis] - kInsertionMargin)), 0, last);
+      range.hi[axis] = std::clamp(int(std::floor(hi * inverse_cell_size_[axis] + kInsertionMargin)), 0, last);
+    }
+    return range;
+  }
+
+  const UniformGrid& grid_;
+  Vec3f inverse_cell_size_;
+  Vec3f half_cell_;
+};
+
+Aabb padded_bounds(const Aabb& bounds) {
+  // A margin keeps flat scenes (all triangles in one axis plane) from giving
+  // zero-size cells, and keeps every triangle strictly inside the grid box.
+  const Vec3f extent = bounds.extent();
+  const float largest = std::max({extent.x, extent.y, extent.z});
+  const float margin = largest > 0.0f ? largest * 1e-4f : 1.0f;
+  return {bounds.min - Vec3f(margin), bounds.max + Vec3f(margin)};
+}
+
+}  // namespace
+
+std::array<int, 3> choose_resolution(const Aabb& bounds, std::size_t triangles, float lambda, std::size_t max_cells) {
+  const Vec3f extent = bounds.extent();
+  const float largest = std::max({extent.x, extent.y, extent.z});
+  std::array<int, 3> cells{1, 1, 1};
+  if (triangles == 0 || !(largest > 0.0f)) return cells;
+  // Axes much thinner than the largest one are treated as flat: one cell.
+  double volume = 1.0;
+  int dimensions = 0;
+  for (int axis = 0; axis < 3; ++axis)
+    if (extent[axis] > largest * 1e-3f) {
+      volume *= extent[axis];
+      ++dimensions;
+    }
+  const double target_cells =
+      std::clamp(double(lambda) * double(triangles), 1.0, double(std::max<std::size_t>(max_cells, 1)));
+  double cell_edge = std::pow(volume / target_cells, 1.0 / dimensions);
+  for (;;) {
+    std::size_t total = 1;
+    for (int axis = 0; axis < 3; ++axis) {
+      cells[axis] = extent[axis] > largest * 1e-3f
+                        ? int(std::clamp(std::round(extent[axis] / cell_edge), 1.0, double(1 << 16)))
+                        : 1;
+      total *= std::size_t(cells[axis]);
+    }
+    if (total <= std::max<std::size_t>(max_cells, 1)) return cells;
+    cell_edge *= 1.05;  // rounding overshot the cap: coarsen a little
+  }
+}
+
+UniformGrid build_uniform_grid(const TriangleMesh& mesh, const BuildOptions& options) {
+  UniformGrid grid;
+  const MeshValidation validation = mesh.validate();
+  for (std::size_t i = 0; i < mesh.indices.size(); ++i) {
+    if (validation.flags[i] != TriangleFlag::valid) continue;
+    const auto& tri = mesh.indices[i];
+    grid.triangles.push_back(
+        PrecomputedTriangle::from_vertices(mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]));
+    grid.triangle_ids.push_back(static_cast<std::uint32_t>(i));
+  }
+  grid.bounds = padded_bounds(mesh.bounds());
+  const std::size_t triangle_count = grid.triangles.size();
+  if (triangle_count == 0) {
+    grid.cells_per_axis = {1, 1, 1};
+    grid.cell_size = grid.bounds.extent();
+    grid.cell_offsets = {0, 0};
+    return grid;
+  }
+
+  tbb::task_arena arena(options.threads == 0 ? tbb::task_arena::automatic : int(options.threads));
+  // Memory bound: large triangles in a fine grid can need far more references
+  // than triangles. Past this budget the grid is coarsened and rebuilt.
+  const std::size_t reference_budget = std::clamp<std::size_t>(32 * triangle_count, 1u << 24, 0x7FFFFFFFu);
+  std::size_t max_cells = options.grid_max_cells;
+  std::vector<std::uint32_t> references_per_triangle(triangle_count);
+  std::vector<std::size_t> first_reference(triangle_count + 1);
+  for (;;) {
+    grid.cells_per_axis = choose_resolution(grid.bounds, triangle_count, options.grid_lambda, max_cells);
+    const Vec3f extent = grid.bounds.extent();
+    grid.cell_size = {extent.x / float(grid.cells_per_axis[0]), extent.y / float(grid.cells_per_axis[1]),
+                      extent.z / float(grid.cells_per_axis[2])};
+    const GridInserter inserter(grid);
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t{0}, triangle_count, [&](std::size_t i) {
+        std::uint32_t count = 0;
+        inserter.for_each_cell(grid.triangles[i], [&](std::size_t) { ++count; });
+        references_per_triangle[i] = count;
+      });
+    });
+    first_reference[0] = 0;
+    for (std::size_t i = 0; i < triangle_count; ++i)
+      first_reference[i + 1] = first_reference[i] + references_per_triangle[i];
+    if (first_reference[triangle_count] <= reference_budget || grid.cell_count() == 1) break;
+    max_cells = std::max<std::size_t>(1, grid.cell_count() / 4);
+  }
+
+  // Fill (cell, triangle) pairs in triangle order, then a stable counting sort
+  // by cell: each cell lists its triangles in mesh order whatever the thread
+  // count, so ties between equal distances resolve the same way every run.
+  const GridInserter inserter(grid);
+  const std::size_t reference_count = first_reference[triangle_count];
+  std::vector<std::uint32_t> reference_cells(reference_count);
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, triangle_count, [&](std::size_t i) {
+      std::size_t slot = first_reference[i];
+      inserter.for_each_cell(grid.triangles[i],
+                             [&](std::size_t cell) { reference_cells[slot++] = static_cast<std::uint32_t>(cell); });
+    });
+  });
+  grid.cell_offsets.assign(grid.cell_count() + 1, 0);
+  for (std::uint32_t cell : reference_cells) ++grid.cell_offsets[cell + 1];
+  for (std::size_t cell = 0; cell < grid.cell_count(); ++cell) grid.cell_offsets[cell + 1] += grid.cell_offsets[cell];
+  grid.references.resize(reference_count);
+  std::vector<std::uint32_t> cursor(grid.cell_offsets.begin(), grid.cell_offsets.end() - 1);
+  for (std::size_t i = 0; i < triangle_count; ++i)
+    for (std::size_t r = first_reference[i]; r < first_reference[i + 1]; ++r)
+      grid.references[cursor[reference_cells[r]]++] = static_cast<std::uint32_t>(i);
+  return grid;
+}
+
+}  // namespace rtaccel::grid
