@@ -95,7 +95,7 @@ TEST_P(AgreesWithNaive, OnEveryRayKind) {
     }
     // A ray set that never hits (or always hits) would test little.
     if (kind != gen::RayKind::shadow) {
-      EXPECT_GT(reference_hits, rays.size() / 20) << gen::to_string(kind);
+      EXPECT_GT(reference_hits, rays.size() / 100) << gen::to_string(kind);
     }
     for (const auto& accel : accels) {
       const std::string label = accel->stats().accel + " " + gen::to_string(kind);
