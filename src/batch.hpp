@@ -11,6 +11,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "rtaccel/accelerator.hpp"
+#include "rtaccel/bvh/traverse.hpp"
 #include "rtaccel/geometry.hpp"
 
 namespace rtaccel::detail {
@@ -54,6 +56,21 @@ void occluded_batch(const Structure& structure, unsigned threads, std::span<cons
   check_batch_sizes(rays.size(), occluded.size());
   for_each_ray_parallel(threads, rays.size(), [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) occluded[i] = structure.occluded(rays[i]) ? 1 : 0;
+  });
+}
+
+template <class Structure>
+void intersect_counting_batch(const Structure& structure, unsigned threads, std::span<const Ray> rays,
+                              std::span<Hit> hits, std::span<RayCost> costs) {
+  check_batch_sizes(rays.size(), hits.size());
+  check_batch_sizes(rays.size(), costs.size());
+  for_each_ray_parallel(threads, rays.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      bvh::TraversalCounters counters;
+      hits[i] = structure.intersect(rays[i], counters);
+      costs[i] = {static_cast<std::uint32_t>(counters.nodes_visited),
+                  static_cast<std::uint32_t>(counters.triangles_tested)};
+    }
   });
 }
 

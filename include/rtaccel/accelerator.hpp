@@ -68,6 +68,12 @@ struct AccelStats {
   double references_per_triangle = 0;
 };
 
+// Work one ray cost: boxes (or grid cells) visited and triangles tested.
+struct RayCost {
+  std::uint32_t nodes_visited = 0;
+  std::uint32_t triangles_tested = 0;
+};
+
 class Accelerator {
  public:
   virtual ~Accelerator() = default;
@@ -76,6 +82,9 @@ class Accelerator {
   // Any hit: occluded[i] = 1 when ray i hits some triangle within [tmin, tmax].
   virtual void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const = 0;
   virtual AccelStats stats() const = 0;
+  // Closest hit as intersect(), also counting each ray's work. A separately
+  // compiled instance of the same traversal: the fast path pays nothing.
+  virtual void intersect_counting(std::span<const Ray> rays, std::span<Hit> hits, std::span<RayCost> costs) const = 0;
 };
 
 // Thrown for an unknown accelerator name or an option out of range.

@@ -34,4 +34,8 @@ void Bvh2Accelerator::occluded(std::span<const Ray> rays, std::span<std::uint8_t
   detail::occluded_batch(bvh_, threads_, rays, occluded);
 }
 
+void Bvh2Accelerator::intersect_counting(std::span<const Ray> rays, std::span<Hit> hits, std::span<RayCost> costs) const {
+  detail::intersect_counting_batch(bvh_, threads_, rays, hits, costs);
+}
+
 }  // namespace rtaccel::bvh

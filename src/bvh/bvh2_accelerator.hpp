@@ -15,6 +15,7 @@ class Bvh2Accelerator final : public Accelerator {
   void intersect(std::span<const Ray> rays, std::span<Hit> hits) const override;
   void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const override;
   AccelStats stats() const override { return stats_; }
+  void intersect_counting(std::span<const Ray> rays, std::span<Hit> hits, std::span<RayCost> costs) const override;
 
  private:
   Bvh2 bvh_;

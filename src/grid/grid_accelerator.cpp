@@ -41,4 +41,8 @@ void GridAccelerator::occluded(std::span<const Ray> rays, std::span<std::uint8_t
   detail::occluded_batch(grid_, threads_, rays, occluded);
 }
 
+void GridAccelerator::intersect_counting(std::span<const Ray> rays, std::span<Hit> hits, std::span<RayCost> costs) const {
+  detail::intersect_counting_batch(grid_, threads_, rays, hits, costs);
+}
+
 }  // namespace rtaccel::grid

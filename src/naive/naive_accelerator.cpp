@@ -42,4 +42,8 @@ void NaiveAccelerator::occluded(std::span<const Ray> rays, std::span<std::uint8_
   detail::occluded_batch(list_, threads_, rays, occluded);
 }
 
+void NaiveAccelerator::intersect_counting(std::span<const Ray> rays, std::span<Hit> hits, std::span<RayCost> costs) const {
+  detail::intersect_counting_batch(list_, threads_, rays, hits, costs);
+}
+
 }  // namespace rtaccel::naive

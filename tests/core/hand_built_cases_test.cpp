@@ -218,6 +218,29 @@ TEST_P(HandBuilt, MismatchedBatchSizesAreRejected) {
   EXPECT_THROW(accel->intersect(rays, hits), std::invalid_argument);
 }
 
+TEST_P(HandBuilt, CountingVariantGivesTheSameHitsAndPlausibleCosts) {
+  const TriangleMesh mesh = make_two_floors();
+  auto accel = build(mesh, GetParam());
+  std::vector<Ray> rays;
+  for (int i = 0; i < 50; ++i) rays.push_back(make_ray({0.1f + float(i) * 0.19f, 5.05f, 5}, {0.01f, 0.0f, -1}));
+  rays.push_back(make_ray({-5, -5, -5}, {-1, 0, 0}));  // misses the scene box
+  std::vector<Hit> hits(rays.size());
+  std::vector<RayCost> costs(rays.size());
+  accel->intersect_counting(rays, hits, costs);
+  const auto plain = trace_closest(*accel, rays);
+  for (std::size_t i = 0; i + 1 < rays.size(); ++i) {
+    EXPECT_EQ(hits[i].t, plain[i].t);
+    EXPECT_EQ(hits[i].prim, plain[i].prim);
+    // A hit needs at least one triangle test, and never more than the mesh holds.
+    EXPECT_GE(costs[i].triangles_tested, 1u);
+    EXPECT_LE(costs[i].triangles_tested, GetParam() == "grid" ? 4 * mesh.triangle_count() : mesh.triangle_count());
+  }
+  EXPECT_EQ(costs.back().triangles_tested, GetParam() == "naive" ? mesh.triangle_count() : 0u);
+  if (GetParam() != "naive") {
+    EXPECT_LE(costs.back().nodes_visited, 1u);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(EveryAccelerator, HandBuilt, ::testing::ValuesIn(accelerator_names()),
                          [](const auto& test_info) {
                            std::string name = test_info.param;

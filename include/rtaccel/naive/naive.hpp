@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "rtaccel/bvh/traverse.hpp"  // traversal counters
 #include "rtaccel/mesh.hpp"
 #include "rtaccel/triangle.hpp"
 
@@ -16,9 +17,11 @@ struct TriangleList {
 
   static TriangleList build(const TriangleMesh& mesh);
 
-  Hit intersect(const Ray& ray) const {
+  template <class Counters = bvh::NoTraversalCounters>
+  Hit intersect(const Ray& ray, Counters&& counters = {}) const {
     Hit hit;
     if (is_degenerate_ray(ray)) return hit;
+    counters.test_triangles(static_cast<std::uint32_t>(triangles.size()));
     float tmax = ray.tmax;
     TriangleHit candidate;
     for (std::size_t i = 0; i < triangles.size(); ++i) {
