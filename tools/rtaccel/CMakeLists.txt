@@ -20,6 +20,12 @@ rtaccel_set_warnings(rtaccel_io)
 
 add_executable(rtaccel_cli
   main.cpp
+  commands/common.cpp
+  commands/scene.cpp
+  commands/rays.cpp
+  commands/trace.cpp
+  commands/info.cpp
+  commands/accels.cpp
 )
 set_target_properties(rtaccel_cli PROPERTIES OUTPUT_NAME rtaccel)
 target_link_libraries(rtaccel_cli PRIVATE rtaccel_io CLI11::CLI11 nlohmann_json::nlohmann_json)

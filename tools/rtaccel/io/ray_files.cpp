@@ -1,1 +1,245 @@
-// placeholder
+// .rays and .hits files: a 16-byte header (4-byte magic, uint32 version,
+// uint64 count) followed by `count` fixed-size records, all little-endian.
+// The format is specified in docs/file-formats.md.
+//
+// Readers validate everything the header claims against the file's actual
+// size before allocating, then read the body straight into the vector.
+#include "rtaccel/io/ray_files.hpp"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cerrno>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <system_error>
+#include <utility>
+
+namespace rtaccel::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::uint32_t kVersion = 1;
+constexpr std::size_t kHeaderSize = 16;
+
+// What distinguishes the two file kinds.
+struct FileKind {
+  const char* magic;  // 4 characters
+  const char* records;  // plural noun used in messages
+  std::size_t record_size;
+};
+constexpr FileKind kRays{"RAYS", "rays", sizeof(Ray)};
+constexpr FileKind kHits{"HITS", "hits", sizeof(Hit)};
+
+static_assert(sizeof(float) == 4 && std::numeric_limits<float>::is_iec559,
+              "the record layout assumes IEEE-754 binary32 floats");
+
+// The system's explanation of the last failed call, or a fallback when errno
+// was not set (the iostreams do not promise to set it).
+std::string system_reason(int err, const char* fallback) {
+  if (err == 0) return fallback;
+  return std::generic_category().message(err);
+}
+
+std::uint32_t load_u32_le(const unsigned char* p) {
+  return std::uint32_t{p[0]} | std::uint32_t{p[1]} << 8 | std::uint32_t{p[2]} << 16 |
+         std::uint32_t{p[3]} << 24;
+}
+
+std::uint64_t load_u64_le(const unsigned char* p) {
+  return std::uint64_t{load_u32_le(p)} | std::uint64_t{load_u32_le(p + 4)} << 32;
+}
+
+void store_u32_le(unsigned char* p, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) p[i] = static_cast<unsigned char>(v >> (8 * i));
+}
+
+void store_u64_le(unsigned char* p, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) p[i] = static_cast<unsigned char>(v >> (8 * i));
+}
+
+// Every field of Ray and Hit is 4 bytes wide, so converting between host and
+// file order is a byte swap of each 4-byte word (a no-op on little-endian hosts).
+void swap_words_if_big_endian([[maybe_unused]] void* data, [[maybe_unused]] std::size_t bytes) {
+  if constexpr (std::endian::native == std::endian::big) {
+    auto* p = static_cast<unsigned char*>(data);
+    for (std::size_t i = 0; i + 4 <= bytes; i += 4) {
+      std::swap(p[i], p[i + 3]);
+      std::swap(p[i + 1], p[i + 2]);
+    }
+  }
+}
+
+// The magic as found in the file, printable: "RAYS", or "\x00\x01.." escapes.
+std::string describe_magic(const unsigned char* m) {
+  std::string out = "\"";
+  for (int i = 0; i < 4; ++i) {
+    const unsigned char c = m[i];
+    if (c >= 0x20 && c < 0x7f && c != '"' && c != '\\') {
+      out += static_cast<char>(c);
+    } else {
+      static const char* hex = "0123456789abcdef";
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    }
+  }
+  return out + "\"";
+}
+
+// Opens a file that must be an existing, readable regular file; returns its size.
+std::uint64_t open_for_reading(const fs::path& file, std::ifstream& in) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(file, ec);
+  if (ec || !fs::exists(status)) {
+    if (ec && ec != std::errc::no_such_file_or_directory)
+      throw IoError(file, "cannot open for reading: " + ec.message());
+    throw IoError(file, "cannot open for reading: no such file");
+  }
+  if (fs::is_directory(status)) throw IoError(file, "cannot read: it is a directory, not a file");
+  if (!fs::is_regular_file(status)) throw IoError(file, "cannot read: not a regular file");
+
+  errno = 0;
+  in.open(file, std::ios::binary);
+  if (!in) throw IoError(file, "cannot open for reading: " + system_reason(errno, "open failed"));
+
+  // The size of the stream we actually opened (not a second look-up by name).
+  in.seekg(0, std::ios::end);
+  const std::streamoff end = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (!in || end < 0) throw IoError(file, "cannot determine the file size");
+  return static_cast<std::uint64_t>(end);
+}
+
+// Checks the header against the file size and returns the record count.
+std::uint64_t read_header(const fs::path& file, std::ifstream& in, std::uint64_t file_size,
+                          const FileKind& kind) {
+  if (file_size == 0)
+    throw IoError(file, std::string("empty file: expected a 16-byte .") + kind.records + " header");
+  if (file_size < kHeaderSize)
+    throw IoError(file, "truncated header: the file has " + std::to_string(file_size) +
+                            " bytes, fewer than the 16-byte header");
+
+  std::array<unsigned char, kHeaderSize> header{};
+  in.read(reinterpret_cast<char*>(header.data()), kHeaderSize);
+  if (in.gcount() != static_cast<std::streamsize>(kHeaderSize))
+    throw IoError(file, "read error in the header");
+
+  if (std::memcmp(header.data(), kind.magic, 4) != 0) {
+    std::string problem = "not a ." + std::string(kind.records) + " file: magic is " +
+                          describe_magic(header.data()) + ", expected \"" + kind.magic + "\"";
+    const FileKind& other = (&kind == &kRays) ? kHits : kRays;
+    if (std::memcmp(header.data(), other.magic, 4) == 0)
+      problem += " (this is a ." + std::string(other.records) + " file)";
+    throw IoError(file, problem);
+  }
+
+  const std::uint32_t version = load_u32_le(header.data() + 4);
+  if (version != kVersion)
+    throw IoError(file, "unsupported version " + std::to_string(version) + " (this reader knows version " +
+                            std::to_string(kVersion) + ")");
+
+  const std::uint64_t count = load_u64_le(header.data() + 8);
+  const std::uint64_t max_count =
+      (std::numeric_limits<std::uint64_t>::max() - kHeaderSize) / kind.record_size;
+  if (count > max_count)
+    throw IoError(file, "corrupt header: it says " + std::to_string(count) + " " + kind.records + ", but " +
+                            std::to_string(count) + " * " + std::to_string(kind.record_size) +
+                            " bytes overflows a 64-bit size (the file has " + std::to_string(file_size) +
+                            " bytes)");
+
+  const std::uint64_t expected = kHeaderSize + count * kind.record_size;
+  if (file_size != expected) {
+    const char* what = file_size < expected ? "truncated" : "trailing data";
+    throw IoError(file, std::string(what) + ": header says " + std::to_string(count) + " " + kind.records +
+                            " (" + std::to_string(expected) + " bytes) but the file has " +
+                            std::to_string(file_size) + " bytes");
+  }
+  return count;
+}
+
+template <class Record>
+std::vector<Record> read_records(const fs::path& file, const FileKind& kind) {
+  static_assert(sizeof(Record) % 4 == 0);
+  std::ifstream in;
+  const std::uint64_t file_size = open_for_reading(file, in);
+  const std::uint64_t count = read_header(file, in, file_size, kind);
+
+  // count * sizeof(Record) is now known to equal the bytes present in the file.
+  const std::uint64_t bytes = count * sizeof(Record);
+  if (count > std::vector<Record>().max_size() ||
+      bytes > static_cast<std::uint64_t>(std::numeric_limits<std::streamsize>::max()))
+    throw IoError(file, "too large for this machine: " + std::to_string(count) + " " + kind.records);
+
+  std::vector<Record> records(static_cast<std::size_t>(count));
+  if (bytes > 0) {
+    in.read(reinterpret_cast<char*>(records.data()), static_cast<std::streamsize>(bytes));
+    if (static_cast<std::uint64_t>(in.gcount()) != bytes)
+      throw IoError(file, "read error: got " + std::to_string(kHeaderSize + in.gcount()) + " of " +
+                              std::to_string(file_size) + " bytes (did the file change while reading?)");
+    swap_words_if_big_endian(records.data(), static_cast<std::size_t>(bytes));
+  }
+  return records;
+}
+
+template <class Record>
+void write_records(const fs::path& file, std::span<const Record> records, const FileKind& kind) {
+  static_assert(sizeof(Record) % 4 == 0);
+  errno = 0;
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  if (!out) {
+    const int err = errno;
+    std::error_code ec;
+    const fs::path parent = file.parent_path();
+    if (!parent.empty() && !fs::is_directory(parent, ec))
+      throw IoError(file, "cannot open for writing: directory " + parent.string() + " does not exist");
+    throw IoError(file, "cannot open for writing: " + system_reason(err, "open failed"));
+  }
+
+  std::array<unsigned char, kHeaderSize> header{};
+  std::memcpy(header.data(), kind.magic, 4);
+  store_u32_le(header.data() + 4, kVersion);
+  store_u64_le(header.data() + 8, records.size());
+  out.write(reinterpret_cast<const char*>(header.data()), kHeaderSize);
+
+  if constexpr (std::endian::native == std::endian::little) {
+    if (!records.empty())
+      out.write(reinterpret_cast<const char*>(records.data()),
+                static_cast<std::streamsize>(records.size_bytes()));
+  } else {
+    // Convert in chunks so a big-endian host never doubles the memory use.
+    std::array<Record, 4096> chunk;
+    for (std::size_t i = 0; i < records.size() && out; i += chunk.size()) {
+      const std::size_t n = std::min(chunk.size(), records.size() - i);
+      std::memcpy(chunk.data(), records.data() + i, n * sizeof(Record));
+      swap_words_if_big_endian(chunk.data(), n * sizeof(Record));
+      out.write(reinterpret_cast<const char*>(chunk.data()), static_cast<std::streamsize>(n * sizeof(Record)));
+    }
+  }
+
+  errno = 0;
+  out.flush();
+  if (!out) throw IoError(file, "write failed: " + system_reason(errno, "stream error"));
+  out.close();
+  if (!out) throw IoError(file, "write failed when closing: " + system_reason(errno, "stream error"));
+}
+
+}  // namespace
+
+std::vector<Ray> read_rays(const std::filesystem::path& file) { return read_records<Ray>(file, kRays); }
+
+void write_rays(const std::filesystem::path& file, std::span<const Ray> rays) {
+  write_records<Ray>(file, rays, kRays);
+}
+
+std::vector<Hit> read_hits(const std::filesystem::path& file) { return read_records<Hit>(file, kHits); }
+
+void write_hits(const std::filesystem::path& file, std::span<const Hit> hits) {
+  write_records<Hit>(file, hits, kHits);
+}
+
+}  // namespace rtaccel::io

@@ -1,0 +1,87 @@
+// rtaccel bench: every acceleration structure (and Embree 3, where built) on
+// the same scenes and the same rays, measured in one run.
+//
+// run_bench() produces one JSON document holding every figure; the terminal
+// table (format_table) and report.md (write_report) are both rendered from
+// it, so the three never disagree. See docs/bench.md for the measurements.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "rtaccel/accelerator.hpp"
+#include "rtaccel/gen/ray_generators.hpp"
+
+namespace rtaccel::bench {
+
+using Json = nlohmann::ordered_json;
+
+struct BenchConfig {
+  // Scene specs or mesh files; empty: default_scenes(quick, mesh_dir).
+  std::vector<std::string> scenes;
+  // Accelerator names (accelerator_names(), plus "embree"); empty: all of
+  // them, Embree included when built.
+  std::vector<std::string> accels;
+  std::vector<gen::RayKind> ray_kinds = {gen::RayKind::primary, gen::RayKind::diffuse, gen::RayKind::shadow};
+  unsigned width = 256;  // rays per kind: width * height (and the pictures' size)
+  unsigned height = 256;
+  unsigned threads = 0;  // 0: all hardware threads
+  unsigned repeat = 5;   // timed runs per ray kind; the median is reported
+  // A ray kind is run fewer than `repeat` times when its runs so far took
+  // longer than this in total (at least one run always happens).
+  double max_seconds_per_kind = 2.0;
+  std::size_t naive_sample = 1000;  // rays naive traces (evenly spaced over each ray set)
+  std::uint64_t seed = 1;
+  bool quick = false;  // only changes the default scenes (see default_scenes)
+  std::filesystem::path out_dir = "out";
+  std::filesystem::path mesh_dir;  // real meshes; empty: $RTACCEL_MESH_DIR or ./cache/meshes
+  bool write_files = true;         // bench.json, report.md and the pictures under out_dir
+  std::string embree_quality = "medium";
+  bool embree_both_isas = true;    // also try "isa=avx2" and report the faster device
+  BuildOptions build;              // builder options (accel and threads are set per run)
+  // Progress lines ("bench: [1/3] uniform:1000 | bvh-sah | build") go here;
+  // nullptr: quiet.
+  std::ostream* progress = nullptr;
+};
+
+// The real meshes the bench looks for, in this order.
+inline const std::vector<std::string> kRealMeshes = {"bunny00.off", "armadillo.off", "refined_elephant.off"};
+
+// $RTACCEL_MESH_DIR, or ./cache/meshes.
+std::filesystem::path default_mesh_dir();
+
+// uniform:1000000, clustered:1000000, then every real mesh found in mesh_dir
+// or, when none is there, the procedural sphere (1,003,520 triangles). quick:
+// uniform:50000, clustered:50000, and the first real mesh found or
+// sphere:50 (50,000 triangles).
+std::vector<std::string> default_scenes(bool quick, const std::filesystem::path& mesh_dir);
+
+// A scene spec (uniform:N, clustered:N, sphere[:S]) or a mesh file.
+TriangleMesh load_scene(const std::string& spec);
+
+// A file-name-safe short name: "uniform:1000" -> "uniform-1000",
+// "cache/meshes/bunny00.off" -> "bunny00".
+std::string scene_file_name(const std::string& spec);
+
+// Runs the benchmark; writes bench.json, report.md and images/ into out_dir
+// when write_files. Throws rtaccel::InvalidOptions (unknown accelerator, bad
+// option), std::invalid_argument (bad scene spec) or rtaccel::io::IoError.
+Json run_bench(const BenchConfig& config);
+
+// The terminal tables for a run_bench() result.
+std::string format_table(const Json& result);
+
+// report.md for a run_bench() result: tables, findings and the pictures
+// (paths relative to the report).
+std::string format_report(const Json& result);
+
+// True when progress lines should be shown: stderr is a terminal and the CI
+// environment variable is not set.
+bool progress_wanted();
+
+}  // namespace rtaccel::bench

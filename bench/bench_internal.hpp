@@ -1,0 +1,17 @@
+// Pieces of the bench shared between its source files (not installed).
+#pragma once
+
+#include <string>
+
+#include "bench/bench.hpp"
+
+namespace rtaccel::bench {
+
+// bench.json's "machine": CPU model and cores, thread count, OS, compiler,
+// build type and flags, library versions.
+Json machine_json(unsigned threads);
+
+// The current time as "2026-01-31T12:00:00Z".
+std::string utc_timestamp();
+
+}  // namespace rtaccel::bench

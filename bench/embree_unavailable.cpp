@@ -1,0 +1,16 @@
+// Stand-in for embree_tracer.cpp when CMake did not find Embree 3.
+#include <stdexcept>
+
+#include "bench/embree_tracer.hpp"
+
+namespace rtaccel::bench {
+
+bool embree_available() { return false; }
+
+std::string embree_version() { return {}; }
+
+std::unique_ptr<Accelerator> make_embree_tracer(const TriangleMesh&, const EmbreeOptions&) {
+  throw std::logic_error("rtaccel was built without Embree 3");
+}
+
+}  // namespace rtaccel::bench

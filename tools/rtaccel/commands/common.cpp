@@ -1,0 +1,129 @@
+// Options and helpers shared by the subcommands.
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <thread>
+#include <utility>
+
+#include "commands.hpp"
+
+namespace rtaccel::cli {
+
+const CLI::Validator& decimal_validator() {
+  static const CLI::Validator validator(
+      [](std::string& text) -> std::string {
+        if (text.empty()) return "expected a non-negative decimal integer, got an empty value";
+        for (char c : text) {
+          if (c < '0' || c > '9') {
+            return "expected a non-negative decimal integer, got \"" + text + "\"";
+          }
+        }
+        const std::size_t first = text.find_first_not_of('0');
+        text = first == std::string::npos ? "0" : text.substr(first);
+        // Larger than any 64-bit value: strtoull would silently saturate.
+        if (text.size() > 20 || (text.size() == 20 && text > "18446744073709551615")) {
+          return "value " + text + " is too large";
+        }
+        return {};
+      },
+      "", "DECIMAL");
+  return validator;
+}
+
+const CLI::Validator& finite_validator() {
+  static const CLI::Validator validator(
+      [](std::string& text) -> std::string {
+        std::size_t used = 0;
+        double value = 0;
+        try {
+          value = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size() || !std::isfinite(value)) {
+          return "expected a finite number, got \"" + text + "\"";
+        }
+        return {};
+      },
+      "", "FINITE");
+  return validator;
+}
+
+void add_build_options(CLI::App& app, BuildOptions& options, bool with_accel) {
+  if (with_accel) {
+    app.add_option("--accel", options.accel,
+                   "Acceleration structure to build (see `rtaccel accels`)")
+        ->capture_default_str();
+  }
+  app.add_option("--threads", options.threads,
+                 "Threads for building and tracing; 0 = all hardware threads")
+      ->check(decimal_validator())
+      ->check(CLI::Range(0u, 4096u))
+      ->capture_default_str();
+  // --leaf-size sets the leaf limit of both BVH builders; --sah-leaf-size,
+  // defined after it so that its callback runs later, overrides bvh-sah's.
+  app.add_option_function<unsigned>(
+         "--leaf-size",
+         [&options](const unsigned& size) {
+           options.max_leaf_size = size;
+           options.sah_max_leaf_size = size;
+         },
+         "BVH: most triangles in a leaf (bvh-median splits larger nodes, bvh-sah never makes "
+         "larger leaves); default " +
+             std::to_string(options.max_leaf_size) + " for bvh-median, " +
+             std::to_string(options.sah_max_leaf_size) + " for bvh-sah")
+      ->check(decimal_validator());
+  app.add_option("--sah-leaf-size", options.sah_max_leaf_size,
+                 "bvh-sah only: most triangles in a leaf (overrides --leaf-size)")
+      ->check(decimal_validator())
+      ->capture_default_str();
+  app.add_option("--max-depth", options.max_depth, "BVH: a node at this depth becomes a leaf")
+      ->check(decimal_validator())
+      ->capture_default_str();
+  app.add_option("--sah-bins", options.sah_bins, "Binned SAH: bins per axis")
+      ->check(decimal_validator())
+      ->capture_default_str();
+  app.add_option("--sah-traversal-cost", options.sah_traversal_cost,
+                 "SAH cost of traversing one node")
+      ->check(finite_validator())
+      ->capture_default_str();
+  app.add_option("--sah-triangle-cost", options.sah_triangle_cost,
+                 "SAH cost of testing one triangle")
+      ->check(finite_validator())
+      ->capture_default_str();
+}
+
+std::unique_ptr<Accelerator> build_accelerator(const TriangleMesh& mesh, const BuildOptions& options) {
+  try {
+    return make_accelerator(mesh, options);
+  } catch (const InvalidOptions& e) {
+    static const std::pair<const char*, const char*> kFlags[] = {
+        {"max_leaf_size", "--leaf-size"},
+        {"sah_max_leaf_size", "--sah-leaf-size"},
+        {"max_depth", "--max-depth"},
+        {"sah_bins", "--sah-bins"},
+        {"sah_traversal_cost", "--sah-traversal-cost"},
+        {"sah_triangle_cost", "--sah-triangle-cost"},
+        {"threads", "--threads"},
+    };
+    const std::string message = e.what();
+    for (const auto& [field, flag] : kFlags) {
+      const std::string prefix = std::string(field) + ' ';
+      if (message.rfind(prefix, 0) == 0) throw InvalidOptions(std::string(flag) + ": " + message);
+    }
+    throw;
+  }
+}
+
+unsigned resolved_threads(unsigned requested) {
+  if (requested != 0) return requested;
+  const unsigned hardware = std::thread::hardware_concurrency();
+  return hardware == 0 ? 1 : hardware;
+}
+
+double elapsed_ms(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+}  // namespace rtaccel::cli

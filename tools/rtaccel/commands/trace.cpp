@@ -1,0 +1,124 @@
+// rtaccel trace --mesh M --rays R.rays [--out H.hits]: build a structure
+// once, trace the rays --repeat times, print one JSON line of timings.
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "rtaccel/gen/scene_generators.hpp"
+#include "rtaccel/io/ray_files.hpp"
+
+namespace rtaccel::cli {
+namespace {
+
+struct TraceArgs {
+  std::string mesh;
+  std::string rays;
+  std::string out;
+  bool occluded = false;
+  unsigned repeat = 3;
+  BuildOptions build;
+};
+
+double median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const std::size_t mid = values.size() / 2;
+  return values.size() % 2 == 1 ? values[mid] : 0.5 * (values[mid - 1] + values[mid]);
+}
+
+// The .hits records of an any-hit query (DESIGN.md): prim = 0 and t = 0 where
+// the ray is occluded, a miss record otherwise.
+std::vector<Hit> occlusion_records(const std::vector<std::uint8_t>& occluded) {
+  std::vector<Hit> hits(occluded.size());
+  for (std::size_t i = 0; i < occluded.size(); ++i) {
+    if (occluded[i] != 0) hits[i] = Hit{0.0f, 0u, 0.0f, 0.0f};
+  }
+  return hits;
+}
+
+int run_trace(const TraceArgs& args) {
+  // The rays first: a bad .rays file is reported before a large scene is built.
+  const std::vector<Ray> rays = io::read_rays(args.rays);
+  const TriangleMesh mesh = gen::load_mesh(args.mesh);
+
+  const auto build_start = std::chrono::steady_clock::now();
+  const std::unique_ptr<Accelerator> accel = build_accelerator(mesh, args.build);
+  const double build_ms = elapsed_ms(build_start);
+
+  std::vector<Hit> hits;
+  std::vector<std::uint8_t> occluded;
+  if (args.occluded) {
+    occluded.resize(rays.size());
+  } else {
+    hits.resize(rays.size());
+  }
+  std::vector<double> trace_ms;
+  for (unsigned i = 0; i < args.repeat; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    if (args.occluded) {
+      accel->occluded(rays, occluded);
+    } else {
+      accel->intersect(rays, hits);
+    }
+    trace_ms.push_back(elapsed_ms(start));
+  }
+
+  if (args.occluded) hits = occlusion_records(occluded);
+  if (hits.size() != rays.size()) {
+    throw std::runtime_error("internal error: " + std::to_string(hits.size()) + " results for " +
+                             std::to_string(rays.size()) + " rays");
+  }
+  const auto hit_count = std::size_t(
+      std::count_if(hits.begin(), hits.end(), [](const Hit& hit) { return hit.is_hit(); }));
+  if (!args.out.empty()) io::write_hits(args.out, hits);
+
+  const double median_ms = median(trace_ms);
+  const double mrays_per_s = median_ms > 0.0 ? double(rays.size()) / (median_ms * 1e3) : 0.0;
+  nlohmann::ordered_json line;
+  line["accel"] = args.build.accel;
+  line["mesh"] = args.mesh;
+  line["triangles"] = mesh.triangle_count();
+  line["rays_file"] = args.rays;
+  line["rays"] = rays.size();
+  line["query"] = args.occluded ? "any" : "closest";
+  line["threads"] = resolved_threads(args.build.threads);
+  line["repeat"] = args.repeat;
+  line["build_ms"] = build_ms;
+  line["trace_ms_median"] = median_ms;
+  line["trace_ms"] = trace_ms;
+  line["mrays_per_s"] = mrays_per_s;
+  line["hits"] = hit_count;
+  if (!args.out.empty()) line["out"] = args.out;
+  std::cout << line.dump() << '\n';
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_trace_command(CLI::App& root) {
+  auto args = std::make_shared<TraceArgs>();
+  CLI::App* app = root.add_subcommand(
+      "trace", "Build a structure over a mesh, trace a .rays file, optionally write the .hits "
+               "file, and print one JSON line of timings");
+  app->add_option("--mesh", args->mesh, "Mesh file or scene spec")->required();
+  app->add_option("--rays", args->rays, ".rays file to trace")->required();
+  app->add_option("--out", args->out, ".hits file to write (none when absent)");
+  app->add_flag("--occluded", args->occluded,
+                "Any-hit query: a hit record (t = 0, prim = 0) for each occluded ray");
+  app->add_option("--repeat", args->repeat, "Times to trace the rays (the median is reported)")
+      ->check(decimal_validator())
+      ->check(CLI::Range(1u, 100000u))
+      ->capture_default_str();
+  add_build_options(*app, args->build);
+  return {app, [args] { return run_trace(*args); }};
+}
+
+}  // namespace rtaccel::cli
