@@ -38,7 +38,7 @@ CTEST_ARGS = --output-on-failure --no-tests=error -j$(JOBS)
 all: build
 
 help:
-	@sed -n '3,12p' Makefile
+	@sed -n '3,12s/^# \{0,1\}//p' Makefile
 
 deps:
 	@bash scripts/install-deps.sh

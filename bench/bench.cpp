@@ -16,6 +16,7 @@
 #include <memory>
 #include <ostream>
 #include <set>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -49,13 +50,21 @@ unsigned resolved_threads(unsigned requested) {
   return hardware == 0 ? 1 : hardware;
 }
 
+// The smallest naive sample naive_max_tests may cut it to.
+constexpr std::size_t kMinNaiveSample = 64;
+
+// Rays on which naive's counting traversal runs (it tests every triangle).
+constexpr std::size_t kNaiveCountedRays = 64;
+
 bool is_closest_hit(gen::RayKind kind) { return kind != gen::RayKind::shadow; }
 
 class Progress {
  public:
   explicit Progress(std::ostream* out) : out_(out) {}
   void scene(std::size_t index, std::size_t count, const std::string& spec) {
-    prefix_ = "[" + std::to_string(index + 1) + "/" + std::to_string(count) + "] " + spec;
+    // Appended piecewise: GCC 12 warns falsely (-Wrestrict) on "[" + std::to_string(...).
+    prefix_.assign(1, '[');
+    prefix_.append(std::to_string(index + 1)).append(1, '/').append(std::to_string(count)).append("] ").append(spec);
   }
   void say(const std::string& accel, const std::string& phase) const {
     if (out_ != nullptr) *out_ << "bench: " << prefix_ << " | " << accel << " | " << phase << std::endl;
@@ -389,7 +398,12 @@ Json run_scene(const std::string& spec, RunContext& context) {
   std::vector<Hit> primary_hits(primary.size());
   generator->intersect(primary, primary_hits);
 
-  const std::vector<std::size_t> sample_index = sample_indices(primary.size(), config.naive_sample);
+  std::size_t sample_size = config.naive_sample;
+  if (config.naive_max_tests > 0 && validation.valid > 0) {
+    const double affordable = std::floor(config.naive_max_tests / double(validation.valid));
+    sample_size = std::min(sample_size, std::max(kMinNaiveSample, std::size_t(std::min(affordable, 1e9))));
+  }
+  const std::vector<std::size_t> sample_index = sample_indices(primary.size(), sample_size);
   std::vector<RaySet> sets;
   for (gen::RayKind kind : config.ray_kinds) {
     RaySet set;
@@ -450,7 +464,11 @@ Json run_scene(const std::string& spec, RunContext& context) {
       if (!is_closest_hit(set.kind)) continue;
       const char* kind = gen::to_string(set.kind);
       context.progress.say(name, std::string("count ") + kind);
-      const std::vector<Ray>& rays = sampled ? set.sample : set.rays;
+      // naive's count is known in advance (every valid triangle on every
+      // ray): it is confirmed on the first few sample rays only.
+      const std::span<const Ray> rays =
+          sampled ? std::span<const Ray>(set.sample).first(std::min(set.sample.size(), kNaiveCountedRays))
+                  : std::span<const Ray>(set.rays);
       std::vector<Hit> hits(rays.size());
       std::vector<RayCost> costs(rays.size());
       accel->intersect_counting(rays, hits, costs);
@@ -592,6 +610,7 @@ Json run_bench(const BenchConfig& config) {
   cfg["repeat"] = config.repeat;
   cfg["max_seconds_per_kind"] = config.max_seconds_per_kind;
   cfg["naive_sample"] = config.naive_sample;
+  cfg["naive_max_tests"] = config.naive_max_tests;
   cfg["seed"] = config.seed;
   cfg["quick"] = config.quick;
   cfg["mesh_dir"] = mesh_dir.string();

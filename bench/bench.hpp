@@ -35,7 +35,13 @@ struct BenchConfig {
   // A ray kind is run fewer than `repeat` times when its runs so far took
   // longer than this in total (at least one run always happens).
   double max_seconds_per_kind = 2.0;
-  std::size_t naive_sample = 1000;  // rays naive traces (evenly spaced over each ray set)
+  // naive traces an evenly spaced sample of each ray set: naive_sample rays,
+  // or fewer (but at least 64) where that would exceed naive_max_tests
+  // triangle tests per ray set (0: no limit). The default limit keeps the
+  // full 1,000 rays up to 250,000 triangles and 250 rays at 1M triangles,
+  // where naive would otherwise take most of the run.
+  std::size_t naive_sample = 1000;
+  double naive_max_tests = 2.5e8;
   std::uint64_t seed = 1;
   bool quick = false;  // only changes the default scenes (see default_scenes)
   std::filesystem::path out_dir = "out";

@@ -52,7 +52,11 @@ class EmbreeTracer final : public Accelerator {
     const auto start = std::chrono::steady_clock::now();
 
     std::string config = options.device_config;
-    if (options.threads != 0) config += (config.empty() ? "" : ",") + ("threads=" + std::to_string(options.threads));
+    if (options.threads != 0) {
+      if (!config.empty()) config += ',';
+      config += "threads=";
+      config += std::to_string(options.threads);
+    }
     device_ = rtcNewDevice(config.c_str());
     if (device_ == nullptr) {
       throw std::runtime_error("embree: rtcNewDevice(\"" + config + "\") failed: " +

@@ -302,9 +302,9 @@ std::vector<std::string> findings(const Json& result) {
         const double m = number((*median)["rays"][counted]["cost"]["mean_nodes_visited"]);
         const double st = number((*sah)["rays"][counted]["cost"]["mean_triangles_tested"]);
         const double mt = number((*median)["rays"][counted]["cost"]["mean_triangles_tested"]);
-        line += "; nodes visited per " + counted + " ray " + significant(s) + " vs " + significant(m) +
-                " (" + significant(m > 0 && s > 0 ? m / s : 0) + "x fewer), triangles tested " + significant(st) +
-                " vs " + significant(mt);
+        line += "; per " + counted + " ray bvh-sah visits " + significant(s) + " nodes and tests " + significant(st) +
+                " triangles, bvh-median " + significant(m) + " and " + significant(mt) + " (work ratio median/sah " +
+                significant(s + st > 0 ? (m + mt) / (s + st) : 0) + "x)";
       }
       const double sn = number((*sah)["stats"]["nodes"]), mn = number((*median)["stats"]["nodes"]);
       line += "; tree nodes " + with_commas(std::uint64_t(sn)) + " vs " + with_commas(std::uint64_t(mn));

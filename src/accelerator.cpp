@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <functional>
+#include <sstream>
 
 #include "bvh/bvh2_accelerator.hpp"
 #include "grid/grid_accelerator.hpp"
@@ -47,10 +48,16 @@ const std::vector<Registration>& registry() {
   return entries;
 }
 
+std::string format_number(double value) {
+  std::ostringstream text;
+  text << value;  // shortest natural form: 4, 0.5, 1e+06
+  return text.str();
+}
+
 void check_range(const char* option, double value, double low, double high) {
   if (!(value >= low && value <= high))
-    throw InvalidOptions(std::string(option) + " must be in [" + std::to_string(low) + ", " + std::to_string(high) +
-                         "], got " + std::to_string(value));
+    throw InvalidOptions(std::string(option) + " must be in [" + format_number(low) + ", " + format_number(high) +
+                         "], got " + format_number(value));
 }
 
 void validate(const BuildOptions& options) {

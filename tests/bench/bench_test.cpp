@@ -146,7 +146,9 @@ TEST_F(QuickBench, EveryAcceleratorHasEveryFigure) {
         EXPECT_GT(entry["stats"]["nodes"].get<std::size_t>(), 1u);
         EXPECT_GT(entry["stats"]["sah_cost"].get<double>(), 0.0);
       }
-      if (name == "grid") EXPECT_TRUE(entry["stats"].contains("cells_per_axis"));
+      if (name == "grid") {
+        EXPECT_TRUE(entry["stats"].contains("cells_per_axis"));
+      }
       for (const char* kind : {"primary", "diffuse", "shadow"}) {
         SCOPED_TRACE(kind);
         const Json& k = entry["rays"][kind];
@@ -160,11 +162,14 @@ TEST_F(QuickBench, EveryAcceleratorHasEveryFigure) {
         EXPECT_LE(k["sample_hits"].get<std::size_t>(), kSample);
         EXPECT_EQ(k["query"], std::string(kind) == "shadow" ? "any" : "closest");
         EXPECT_TRUE(k["speedup_over_naive"].is_number());
-        if (bench::embree_available()) EXPECT_TRUE(k["relative_to_embree"].is_number());
+        if (bench::embree_available()) {
+          EXPECT_TRUE(k["relative_to_embree"].is_number());
+        }
         const bool counted = rtaccel_structure && std::string(kind) != "shadow";
         EXPECT_EQ(k.contains("cost"), counted);
         if (counted) {
-          EXPECT_EQ(k["cost"]["rays"].get<std::size_t>(), traced);
+          // naive's count is confirmed on the first 64 sample rays only.
+          EXPECT_EQ(k["cost"]["rays"].get<std::size_t>(), name == "naive" ? std::min<std::size_t>(64, kSample) : traced);
           EXPECT_GE(k["cost"]["mean_cost"].get<double>(), k["cost"]["mean_triangles_tested"].get<double>());
           EXPECT_LE(k["cost"]["p99_cost"].get<double>(), k["cost"]["max_cost"].get<double>());
         }

@@ -105,6 +105,11 @@ case_end_to_end() {
   grep -qi 'SAH traversal cost' out.txt || fail "info table lacks the SAH constants"
   ok info "$MESH" --json
   "$CHECK" info-json out.txt 2000 || fail "info JSON"
+  # --sah-leaf-size overrides --leaf-size for bvh-sah, in either order.
+  ok info "$MESH" --json --sah-leaf-size 1 --leaf-size 8
+  grep -q '"max_leaf_triangles":1,' out.txt || fail "--sah-leaf-size 1 did not give single-triangle leaves"
+  ok info "$MESH" --json --accel bvh-median --leaf-size 1
+  grep -q '"max_leaf_triangles":1,' out.txt || fail "--leaf-size 1 did not give single-triangle leaves"
   ok info scene.obj --json --accel naive --leaf-size 2
   "$CHECK" info-json out.txt 2000 || fail "info JSON for the OBJ file"
 }
@@ -206,7 +211,7 @@ case_error_bad_flag() {
   expect_error 2 --rays trace --mesh "$MESH"
   expect_error 2 --mesh trace --rays r.rays
   expect_error 2 --repeat trace --mesh "$MESH" --rays r.rays --repeat
-  expect_error 2 render render --mesh "$MESH"
+  expect_error 2 no-such-subcommand no-such-subcommand --mesh "$MESH"
   expect_error 2 subcommand
   expect_error 2 out scene "$MESH"
   expect_error 2 --out rays primary --mesh "$MESH"

@@ -336,7 +336,7 @@ TEST_F(MalformedMesh, StlBinaryCountBeyondTheFile) {
 }
 
 TEST_F(MalformedMesh, GltfBrokenBuffers) {
-  expect_rejected("no_json.gltf", "{ \"asset\": ", {"Assimp"});
+  expect_rejected("no_json.gltf", "{ \"asset\": ", {"not valid JSON"});
   const std::string huge_accessor =
       R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,)"
       R"(AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],"bufferViews":[{"buffer":0,"byteLength":36}],)"
@@ -348,6 +348,84 @@ TEST_F(MalformedMesh, GltfBrokenBuffers) {
       R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],)"
       R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})";
   expect_rejected("missing_bin.gltf", missing_bin, {"Assimp"});
+}
+
+std::string gltf_with_primitive(const std::string& primitive, const std::string& version = "2.0") {
+  // Three positions (0,0,0) (1,0,0) (0,1,0) and indices 0 1 2 as uint16.
+  return R"({"asset":{"version":")" + version +
+         R"("},"buffers":[{"byteLength":42,"uri":"data:application/octet-stream;base64,)"
+         R"(AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIA"}],)"
+         R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":6}],)"
+         R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},)"
+         R"({"bufferView":1,"componentType":5123,"count":1,"type":"SCALAR"},)"
+         R"({"bufferView":0,"componentType":5126,"count":2,"type":"VEC3","min":[0,0,0],"max":[1,0,0]}],)"
+         R"("meshes":[{"primitives":[)" + primitive + R"(]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})";
+}
+
+TEST_F(MalformedMesh, GltfStripsAndFansTooShortForAssimp) {
+  // Assimp 5.2 computes count - 2 (or - 1) faces without checking count.
+  expect_rejected("strip1.gltf", gltf_with_primitive(R"({"attributes":{"POSITION":0},"indices":1,"mode":5})"),
+                  {"triangle strip or fan", "1 vertices"});
+  expect_rejected("fan2.gltf", gltf_with_primitive(R"({"attributes":{"POSITION":2},"mode":6})"),
+                  {"triangle strip or fan", "2 vertices"});
+  expect_rejected("linestrip1.gltf", gltf_with_primitive(R"({"attributes":{"POSITION":0},"indices":1,"mode":3})"),
+                  {"line strip or loop", "1 vertices"});
+  expect_rejected("loop1.gltf", gltf_with_primitive(R"({"attributes":{"POSITION":0},"indices":1,"mode":2})"),
+                  {"line strip or loop"});
+  // The smallest valid ones are fine.
+  const fs::path ok = write("strip3.gltf", gltf_with_primitive(R"({"attributes":{"POSITION":0},"mode":5})"));
+  EXPECT_EQ(import_mesh(ok).triangle_count(), 1u);
+}
+
+TEST_F(MalformedMesh, Gltf1StripsAndFans) {
+  const std::string v1 =
+      R"({"asset":{"version":"1.0"},"accessors":{"pos":{"count":4}},)"
+      R"("meshes":{"m":{"primitives":[{"attributes":{"POSITION":"pos"},"mode":5}]}}})";
+  expect_rejected("v1.gltf", v1, {"glTF 1.0 triangle strips"});
+}
+
+TEST_F(MalformedMesh, GltfDeepNesting) {
+  // Assimp's JSON parser recurses once per level and overflows the stack.
+  expect_rejected("deep.gltf", R"({"asset":{"version":"2.0"},"extras":)" + std::string(100000, '[') , {"nested"});
+  std::string strings = R"({"asset":{"version":"2.0"},"extras":")" + std::string(100000, '[') + R"("})";
+  expect_rejected("brackets_in_a_string.gltf", strings, {"Assimp cannot read it"});  // passes the guard
+}
+
+std::string glb(const std::string& json, const std::string& bin) {
+  std::string padded_json = json;
+  while (padded_json.size() % 4 != 0) padded_json += ' ';
+  std::string s = "glTF";
+  put_u32(s, 2);
+  put_u32(s, static_cast<std::uint32_t>(12 + 8 + padded_json.size() + 8 + bin.size()));
+  put_u32(s, static_cast<std::uint32_t>(padded_json.size()));
+  put_u32(s, 0x4E4F534Au);  // "JSON"
+  s += padded_json;
+  put_u32(s, static_cast<std::uint32_t>(bin.size()));
+  put_u32(s, 0x004E4942u);  // "BIN\0"
+  s += bin;
+  return s;
+}
+
+TEST_F(MalformedMesh, GlbContainer) {
+  std::string bin;
+  for (float f : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) put_f32(bin, f);
+  const std::string json =
+      R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":36}],"bufferViews":[{"buffer":0,"byteLength":36}],)"
+      R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],)"
+      R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})";
+  const std::string good = glb(json, bin);
+  const fs::path file = write("good.glb", good);
+  const TriangleMesh mesh = import_mesh(file);
+  EXPECT_EQ(corners(mesh), (std::vector<Corners>{{Vec3f{0, 0, 0}, Vec3f{1, 0, 0}, Vec3f{0, 1, 0}}}));
+
+  expect_rejected("short.glb", good.substr(0, 16), {"truncated binary glTF"});
+  std::string lying = good;
+  lying[12] = '\x7f';  // JSON chunk longer than the file
+  expect_rejected("lying.glb", lying, {"binary glTF"});
+  std::string strip = glb(R"({"asset":{"version":"2.0"},"accessors":[{"count":1}],)"
+                          R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"mode":6}]}]})",
+                          bin);
+  expect_rejected("strip.glb", strip, {"triangle strip or fan"});
 }
 
 }  // namespace

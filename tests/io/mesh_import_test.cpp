@@ -281,6 +281,26 @@ TEST(ImportPly, LargeBinaryFileAcrossAssimpsReadBlocks) {
   EXPECT_EQ(corners(import_text("large.ply", s)), expected);
 }
 
+TEST(ImportPly, LargeAsciiFileAcrossAssimpsReadBlocks) {
+  const std::uint32_t n = 50000;
+  std::string s = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(n) +
+                  "\nproperty float x\nproperty float y\nproperty float z\nelement face " + std::to_string(n - 2) +
+                  "\nproperty list uchar int vertex_indices\nend_header\n";
+  std::vector<Vec3f> v(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const bool odd = i % 2 == 1;
+    v[i] = {static_cast<float>(i) + (odd ? 0.5f : 0.0f), static_cast<float>(i % 11), 1000.25f - static_cast<float>(i % 5)};
+    s += std::to_string(i) + (odd ? ".5 " : " ") + std::to_string(i % 11) + " " + std::to_string(1000 - i % 5) + ".25\n";
+  }
+  std::vector<Corners> expected;
+  for (std::uint32_t i = 0; i + 2 < n; ++i) {
+    s += "3 " + std::to_string(i + 1) + " " + std::to_string(i) + " " + std::to_string(i + 2) + "\n";
+    expected.push_back({v[i + 1], v[i], v[i + 2]});
+  }
+  ASSERT_GT(s.size(), 1u << 20);
+  EXPECT_EQ(corners(import_text("large_ascii.ply", s)), expected);
+}
+
 TEST(ImportPly, VerticesOnlyGiveAnEmptyMesh) {
   const std::string text =
       "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"

@@ -17,6 +17,7 @@ target_include_directories(rtaccel_io PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(rtaccel_io PUBLIC rtaccel PRIVATE assimp::assimp)
 rtaccel_set_warnings(rtaccel_io)
+target_sources(rtaccel_io PRIVATE gen/procedural_mesh.cpp)  # bench: the "sphere[:S]" scene
 
 add_executable(rtaccel_cli
   main.cpp

@@ -88,9 +88,17 @@ Command add_bench_command(CLI::App& root) {
       ->check(finite_validator())
       ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
-  app->add_option("--naive-sample", config.naive_sample, "Rays of each set that naive traces")
+  app->add_option("--naive-sample", config.naive_sample,
+                  "Rays of each set that naive traces (evenly spaced); every structure is checked against "
+                  "naive on them")
       ->check(decimal_validator())
       ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 24))
+      ->capture_default_str();
+  app->add_option("--naive-max-tests", config.naive_max_tests,
+                  "Fewer naive rays (at least 64) where the sample would need more triangle tests per ray set; "
+                  "0: no limit")
+      ->check(finite_validator())
+      ->check(CLI::Range(0.0, 1e15))
       ->capture_default_str();
   app->add_option("--seed", config.seed, "Seed of the diffuse and shadow rays")
       ->check(decimal_validator())

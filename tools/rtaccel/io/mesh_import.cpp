@@ -29,6 +29,8 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <bit>
 #include <cerrno>
@@ -610,14 +612,12 @@ void guard_off(const fs::path& file, const std::string& data) {
 
   // Reads the next line the way Assimp's GetNextLine does: returns its text
   // and leaves p at the start of the following non-empty line.
-  std::uint64_t line_no = 0;
   auto next_line = [&](std::string_view& line) {
     if (*p == '\0') return false;
     const char* start = p;
     while (!off_line_end(*p)) ++p;
     line = std::string_view(start, static_cast<std::size_t>(p - start));
     while (off_line_end(*p) && *p != '\0') ++p;
-    ++line_no;
     if (line.size() > kOffMaxLine)
       throw IoError(file, "OFF: a line after the header is longer than " + to_string(kOffMaxLine) +
                               " characters (Assimp 5.2 cannot read it)");
@@ -666,6 +666,124 @@ void guard_off(const fs::path& file, const std::string& data) {
 }
 
 // ---------------------------------------------------------------------------
+// glTF guard. Assimp 5.2 parses glTF's JSON recursively (deep nesting
+// overflows the stack), allocates `count - 2` faces for triangle strips and
+// fans and `count - 1` for line strips without checking count (a strip of one
+// index asks for 2^64 - 1 faces; a fan of two writes past a zero-length
+// array), and its glTF 1.0 reader dereferences faces it has not filled in
+// for strips and fans of more than one triangle.
+
+constexpr int kGltfMaxNesting = 256;
+
+// The JSON text of a .gltf file, or of a binary .glb container.
+std::string_view gltf_json(const fs::path& file, std::string_view data) {
+  if (data.size() < 4 || data.substr(0, 4) != "glTF") return data;
+  if (data.size() < 20) throw IoError(file, "truncated binary glTF: no room for its header");
+  const auto u32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    for (int i = 3; i >= 0; --i) v = v << 8 | static_cast<unsigned char>(data[at + static_cast<std::size_t>(i)]);
+    return v;
+  };
+  // Version 2: 12-byte header, then chunks (length, type, data), the JSON
+  // chunk first. Version 1: 20-byte header ending in the content's length
+  // and format (0 = JSON), then the content.
+  const std::uint32_t version = u32(4);
+  const std::uint64_t length = u32(12);
+  const bool is_json = version == 2 ? u32(16) == 0x4E4F534Au : u32(16) == 0;
+  if ((version != 1 && version != 2) || !is_json || length > data.size() - 20)
+    throw IoError(file, "binary glTF: the header does not describe a JSON chunk inside the file");
+  return data.substr(20, static_cast<std::size_t>(length));
+}
+
+// Deepest nesting of arrays and objects, counting outside strings only.
+int json_nesting(std::string_view json) {
+  int depth = 0, deepest = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < json.size(); ++i) {
+    const char c = json[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+      if (deepest > kGltfMaxNesting) return deepest;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
+// glTF 2 refers by array index, glTF 1 by string id into an object.
+const nlohmann::json* gltf_lookup(const nlohmann::json& root, const char* collection, const nlohmann::json& ref) {
+  const auto it = root.find(collection);
+  if (it == root.end()) return nullptr;
+  if (it->is_array() && ref.is_number_unsigned() && ref.get<std::uint64_t>() < it->size())
+    return &(*it)[static_cast<std::size_t>(ref.get<std::uint64_t>())];
+  if (it->is_object() && ref.is_string()) {
+    const auto found = it->find(ref.get<std::string>());
+    if (found != it->end()) return &*found;
+  }
+  return nullptr;
+}
+
+void guard_gltf(const fs::path& file, std::string_view data) {
+  const std::string_view json = gltf_json(file, data);
+  if (json_nesting(json) > kGltfMaxNesting)
+    throw IoError(file, "glTF JSON nested more than " + to_string(kGltfMaxNesting) +
+                            " levels deep (Assimp 5.2 would overflow its stack)");
+  const nlohmann::json root = nlohmann::json::parse(json.begin(), json.end(), nullptr, false);
+  if (root.is_discarded()) throw IoError(file, "glTF: not valid JSON");
+  if (!root.is_object()) throw IoError(file, "glTF: the JSON is not an object");
+
+  bool version1 = false;
+  if (const auto asset = root.find("asset"); asset != root.end() && asset->is_object()) {
+    const auto version = asset->find("version");
+    if (version != asset->end())
+      version1 = version->is_string() ? version->get<std::string>().rfind('1', 0) == 0
+                                      : (version->is_number() && version->get<double>() < 2.0);
+  }
+
+  const auto meshes = root.find("meshes");
+  if (meshes == root.end() || !(meshes->is_array() || meshes->is_object())) return;
+  for (const auto& mesh : *meshes) {
+    if (!mesh.is_object()) continue;
+    const auto primitives = mesh.find("primitives");
+    if (primitives == mesh.end() || !primitives->is_array()) continue;
+    for (const auto& primitive : *primitives) {
+      if (!primitive.is_object()) continue;
+      const auto mode_field = primitive.find("mode");
+      if (mode_field == primitive.end() || !mode_field->is_number_integer()) continue;  // triangles by default
+      const std::int64_t mode = mode_field->get<std::int64_t>();
+      if (mode != 2 && mode != 3 && mode != 5 && mode != 6) continue;  // loops, line strips, strips, fans
+      if (version1 && (mode == 5 || mode == 6))
+        throw IoError(file, "glTF 1.0 triangle strips and fans are not supported (Assimp 5.2 crashes on them)");
+      // The vertices the mode strings together: the index accessor's, or
+      // the positions' when there are no indices.
+      const nlohmann::json* accessor = nullptr;
+      if (const auto indices = primitive.find("indices"); indices != primitive.end()) {
+        accessor = gltf_lookup(root, "accessors", *indices);
+      } else if (const auto attributes = primitive.find("attributes");
+                 attributes != primitive.end() && attributes->is_object()) {
+        if (const auto position = attributes->find("POSITION"); position != attributes->end())
+          accessor = gltf_lookup(root, "accessors", *position);
+      }
+      if (accessor == nullptr || !accessor->is_object()) continue;  // Assimp reports the broken reference
+      const auto count = accessor->find("count");
+      if (count == accessor->end() || !count->is_number()) continue;
+      const double n = count->get<double>();
+      const double minimum = (mode == 5 || mode == 6) ? 3 : 2;
+      if (n < minimum)
+        throw IoError(file, std::string("glTF primitive with ") + (mode >= 5 ? "triangle strip or fan" : "line strip or loop") +
+                                " mode has " + to_string(static_cast<std::uint64_t>(std::max(0.0, n))) +
+                                " vertices, fewer than " + to_string(static_cast<std::uint64_t>(minimum)));
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------
 // Empty OBJ files
 
 // True for an OBJ that states nothing but comments, blank lines and grouping
@@ -697,15 +815,15 @@ bool is_empty_obj(const fs::path& file, std::uint64_t size) {
 // directory (an OBJ's mtllib, a glTF buffer URI) cannot make the import hang.
 class RegularFilesOnlyIOSystem : public Assimp::DefaultIOSystem {
  public:
-  bool Exists(const char* path) const override { return is_readable_regular_file(path); }
+  bool Exists(const char* path) const override { return is_regular_file_path(path); }
 
   Assimp::IOStream* Open(const char* path, const char* mode) override {
-    if (mode == nullptr || mode[0] != 'r' || !is_readable_regular_file(path)) return nullptr;
+    if (mode == nullptr || mode[0] != 'r' || !is_regular_file_path(path)) return nullptr;
     return DefaultIOSystem::Open(path, mode);
   }
 
  private:
-  static bool is_readable_regular_file(const char* path) {
+  static bool is_regular_file_path(const char* path) {
     if (path == nullptr) return false;
     std::error_code ec;
     return fs::is_regular_file(fs::path(path), ec);
@@ -971,6 +1089,7 @@ TriangleMesh import_mesh(const std::filesystem::path& file) {
       throw IoError(file, "the content looks like " + std::string(head == "ply" ? "PLY" : "OFF") +
                               " but the extension is " + printable(extension) + "; rename the file");
   }
+  if (ext == "gltf" || ext == "glb") guard_gltf(file, read_file_bytes(file, size));
 
   importer.SetIOHandler(new RegularFilesOnlyIOSystem);  // the importer owns it
   // Formats with skeletons but no meshes would otherwise get made-up geometry.
