@@ -349,17 +349,23 @@ Json run_embree(const TriangleMesh& mesh, const std::vector<RaySet>& sets, const
   return best;
 }
 
-Json run_scene(const std::string& spec, RunContext& context) {
+struct LoadedScene {
+  std::string spec;
+  std::string name;  // for file names; unique within the run
+  TriangleMesh mesh;
+  double load_ms = 0;
+};
+
+Json run_scene(const LoadedScene& loaded, RunContext& context) {
   const BenchConfig& config = context.config;
   const auto scene_start = Clock::now();
+  const std::string& spec = loaded.spec;
+  const TriangleMesh& mesh = loaded.mesh;
   Json scene;
   scene["spec"] = spec;
-  scene["name"] = scene_file_name(spec);
-
-  context.progress.say("-", "load");
+  scene["name"] = loaded.name;
+  scene["load_ms"] = loaded.load_ms;
   auto start = Clock::now();
-  const TriangleMesh mesh = load_scene(spec);
-  scene["load_ms"] = ms_since(start);
   const MeshValidation validation = mesh.validate();
   scene["triangles"] = mesh.triangle_count();
   scene["valid_triangles"] = validation.valid;
@@ -618,10 +624,29 @@ Json run_bench(const BenchConfig& config) {
   cfg["embree_device_configs"] = config.embree_both_isas ? Json({"default", "isa=avx2"}) : Json({"default"});
   cfg["build_options"] = build_options_json(config.build);
 
-  result["scenes"] = Json::array();
+  // Every scene is loaded first, so that a missing file or a bad spec is
+  // reported before minutes of measurements rather than after them.
+  std::vector<LoadedScene> loaded(effective.scenes.size());
   for (std::size_t s = 0; s < effective.scenes.size(); ++s) {
     run.progress.scene(s, effective.scenes.size(), effective.scenes[s]);
-    result["scenes"].push_back(run_scene(effective.scenes[s], run));
+    run.progress.say("-", "load");
+    const auto start = Clock::now();
+    loaded[s].spec = effective.scenes[s];
+    loaded[s].name = scene_file_name(effective.scenes[s]);
+    for (int suffix = 2; std::any_of(loaded.begin(), loaded.begin() + std::ptrdiff_t(s),
+                                     [&](const LoadedScene& other) { return other.name == loaded[s].name; });
+         ++suffix) {
+      loaded[s].name = scene_file_name(effective.scenes[s]);
+      loaded[s].name.append(1, '-').append(std::to_string(suffix));
+    }
+    loaded[s].mesh = load_scene(effective.scenes[s]);
+    loaded[s].load_ms = ms_since(start);
+  }
+  result["scenes"] = Json::array();
+  for (std::size_t s = 0; s < loaded.size(); ++s) {
+    run.progress.scene(s, loaded.size(), loaded[s].spec);
+    result["scenes"].push_back(run_scene(loaded[s], run));
+    loaded[s] = LoadedScene{};  // free the mesh
   }
   result["wall_s"] = ms_since(wall_start) / 1e3;
 

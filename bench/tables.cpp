@@ -51,6 +51,17 @@ double number(const Json& value, double fallback = 0.0) { return value.is_number
 
 // ---- a table that prints as aligned text or as Markdown -----------------------
 
+// Markdown would read "naive*" as the start of emphasis; images are left alone.
+std::string markdown_escape(const std::string& text) {
+  if (text.rfind("![", 0) == 0) return text;
+  std::string out;
+  for (char c : text) {
+    if (c == '*' || c == '|' || c == '_') out.push_back('\\');
+    out.push_back(c);
+  }
+  return out;
+}
+
 struct Table {
   std::vector<std::string> headers;
   std::vector<bool> right;  // right-aligned columns
@@ -90,7 +101,7 @@ struct Table {
     out << '\n';
     for (const auto& row : rows) {
       out << '|';
-      for (const std::string& cell : row) out << ' ' << cell << " |";
+      for (const std::string& cell : row) out << ' ' << markdown_escape(cell) << " |";
       out << '\n';
     }
     return out.str();
@@ -414,7 +425,7 @@ std::string format_report(const Json& result) {
       }
       out << "### Work per ray (intersect_counting, closest hit)\n\n" << costs.markdown() << '\n';
     }
-    for (const std::string& note : scene_notes(result, scene)) out << note << "\n\n";
+    for (const std::string& note : scene_notes(result, scene)) out << markdown_escape(note) << "\n\n";
 
     if (scene.contains("shaded_image")) {
       out << "### Pictures\n\n";

@@ -288,6 +288,22 @@ TEST(Bench, SelectedAcceleratorsAndRayKindsOnly) {
   EXPECT_TRUE(results[0]["rays"]["random"]["cost"].is_object());
 }
 
+TEST(Bench, RepeatedScenesGetTheirOwnPictures) {
+  const std::filesystem::path dir = temp_dir("repeated");
+  bench::BenchConfig config;
+  config.scenes = {"uniform:300", "uniform:300"};
+  config.accels = {"bvh-sah"};
+  config.width = 8;
+  config.height = 8;
+  config.repeat = 1;
+  config.out_dir = dir;
+  const Json result = bench::run_bench(config);
+  EXPECT_EQ(result["scenes"][0]["name"], "uniform-300");
+  EXPECT_EQ(result["scenes"][1]["name"], "uniform-300-2");
+  EXPECT_TRUE(std::filesystem::exists(dir / "images" / "uniform-300-2-bvh-sah-heatmap.png"));
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Bench, DefaultScenes) {
   const std::filesystem::path empty = temp_dir("no_meshes");
   EXPECT_EQ(bench::default_scenes(true, empty), (std::vector<std::string>{"uniform:50000", "clustered:50000", "sphere:50"}));

@@ -18,12 +18,14 @@ int iterations() {
   return 150;
 }
 
-std::string mutate(const std::string& input, std::mt19937& rng) {
+// numbers_only: edit only digit runs, so structured text (JSON) stays
+// well-formed and the counts, offsets, indices and modes get explored.
+std::string mutate(const std::string& input, std::mt19937& rng, bool numbers_only) {
   std::string s = input;
   auto pick = [&](std::size_t n) { return n == 0 ? std::size_t{0} : static_cast<std::size_t>(rng() % n); };
   const int edits = 1 + static_cast<int>(rng() % 3);
   for (int e = 0; e < edits && !s.empty(); ++e) {
-    switch (rng() % 7) {
+    switch (numbers_only ? 3 : rng() % 7) {
       case 0:  // overwrite a byte
         s[pick(s.size())] = static_cast<char>(rng());
         break;
@@ -38,8 +40,9 @@ std::string mutate(const std::string& input, std::mt19937& rng) {
         if (at == std::string::npos) break;
         const std::size_t stop = s.find_first_not_of("0123456789", at);
         static const char* const numbers[] = {"4294967295", "4294967296", "2147483648", "99999999999999999999",
-                                              "0", "1", "10", "255", "65536", "-1", "1e38", "nan"};
-        s.replace(at, (stop == std::string::npos ? s.size() : stop) - at, numbers[rng() % 12]);
+                                              "0", "1", "2", "3", "5", "6", "10", "255", "65536", "-1", "1e38",
+                                              "nan"};
+        s.replace(at, (stop == std::string::npos ? s.size() : stop) - at, numbers[rng() % 16]);
         break;
       }
       case 4: {  // duplicate a line
@@ -68,12 +71,12 @@ std::string mutate(const std::string& input, std::mt19937& rng) {
   return s;
 }
 
-void fuzz(const std::string& name, const std::string& seed_file, std::uint32_t seed) {
+void fuzz(const std::string& name, const std::string& seed_file, std::uint32_t seed, bool numbers_only = false) {
   TempDir dir;
   std::mt19937 rng(seed);
   int imported = 0, rejected = 0;
   for (int i = 0; i < iterations(); ++i) {
-    const std::string bytes = mutate(seed_file, rng);
+    const std::string bytes = mutate(seed_file, rng, numbers_only);
     const fs::path file = dir / name;
     write_bytes(file, bytes);
     try {
@@ -143,6 +146,16 @@ const char* kGltf =
     R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1},{"attributes":{"POSITION":0},"mode":5}]}],)"
     R"("nodes":[{"mesh":0,"children":[1]},{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})";
 
+const char* kGltf1 =
+    R"({"asset":{"version":"1.0"},"buffers":{"b":{"byteLength":42,"type":"arraybuffer","uri":)"
+    R"("data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIA"}},)"
+    R"("bufferViews":{"bv0":{"buffer":"b","byteOffset":0,"byteLength":36,"target":34962},)"
+    R"("bv1":{"buffer":"b","byteOffset":36,"byteLength":6,"target":34963}},)"
+    R"("accessors":{"pos":{"bufferView":"bv0","byteOffset":0,"componentType":5126,"count":3,"type":"VEC3"},)"
+    R"("idx":{"bufferView":"bv1","byteOffset":0,"componentType":5123,"count":3,"type":"SCALAR"}},)"
+    R"("meshes":{"m":{"primitives":[{"attributes":{"POSITION":"pos"},"indices":"idx","mode":4}]}},)"
+    R"("nodes":{"n":{"meshes":["m"]}},"scenes":{"s":{"nodes":["n"]}},"scene":"s"})";
+
 TEST(FuzzImport, Obj) { fuzz("f.obj", kObj, 1); }
 TEST(FuzzImport, PlyAscii) { fuzz("f.ply", kPlyAscii, 2); }
 TEST(FuzzImport, PlyBinary) { fuzz("f.ply", binary_ply(), 3); }
@@ -150,6 +163,11 @@ TEST(FuzzImport, Off) { fuzz("f.off", kOff, 4); }
 TEST(FuzzImport, StlAscii) { fuzz("f.stl", kStl, 5); }
 TEST(FuzzImport, StlBinary) { fuzz("f.stl", binary_stl(), 6); }
 TEST(FuzzImport, Gltf) { fuzz("f.gltf", kGltf, 7); }
+TEST(FuzzImport, GltfNumbers) { fuzz("f.gltf", kGltf, 9, true); }
+TEST(FuzzImport, Gltf1) { fuzz("f.gltf", kGltf1, 8); }  // mostly rejected as glTF 1.0; mutations may make it 2.0
+TEST(FuzzImport, PlyAsciiNumbers) { fuzz("f.ply", kPlyAscii, 10, true); }
+TEST(FuzzImport, OffNumbers) { fuzz("f.off", kOff, 11, true); }
+TEST(FuzzImport, ObjNumbers) { fuzz("f.obj", kObj, 12, true); }
 
 }  // namespace
 }  // namespace rtaccel::io::test

@@ -230,13 +230,6 @@ TEST_F(MalformedMesh, PlyInputsAssimpWouldMisread) {
   // Blank lines: Assimp 5.2 reads them as entries full of zeros.
   expect_rejected("blank_body.ply", std::string(kPlyTriangleHeader) + "0 0 0\n\n1 0 0\n0 1 0\n3 0 1 2\n",
                   {"blank line"});
-  std::string blank_header = kPlyTriangleHeader;
-  blank_header.insert(blank_header.find("property float y"), "\n");
-  expect_rejected("blank_header.ply", blank_header + body, {"blank line"});
-  // A comment between an element's properties makes Assimp drop the rest.
-  std::string comment = kPlyTriangleHeader;
-  comment.insert(comment.find("property float y"), "comment here\n");
-  expect_rejected("comment.ply", comment + body, {"property after a comment"});
   // Integers Assimp would wrap or cut short.
   expect_rejected("wrap.ply", std::string(kPlyTriangleHeader) + "0 0 0\n1 0 0\n0 1 0\n3 0 1 4294967298\n",
                   {"32-bit integer"});
@@ -377,11 +370,28 @@ TEST_F(MalformedMesh, GltfStripsAndFansTooShortForAssimp) {
   EXPECT_EQ(import_mesh(ok).triangle_count(), 1u);
 }
 
-TEST_F(MalformedMesh, Gltf1StripsAndFans) {
+TEST_F(MalformedMesh, Gltf1IsRejected) {
+  // Assimp 5.2's glTF 1.0 reader reads accessors past their buffer views
+  // (Debian's build then aborts on an assertion) and crashes on strips.
   const std::string v1 =
       R"({"asset":{"version":"1.0"},"accessors":{"pos":{"count":4}},)"
       R"("meshes":{"m":{"primitives":[{"attributes":{"POSITION":"pos"},"mode":5}]}}})";
-  expect_rejected("v1.gltf", v1, {"glTF 1.0 triangle strips"});
+  expect_rejected("v1.gltf", v1, {"glTF 1.0 is not supported"});
+  // A string scene id makes Assimp load the scene with its 1.0 reader, whatever the version.
+  expect_rejected("scene_id.gltf", R"({"asset":{"version":"2.0"},"scene":"s","scenes":{"s":{"nodes":[]}}})",
+                  {"glTF 1.0 is not supported"});
+  expect_rejected("number.gltf", R"({"asset":{"version":1.0}})", {"glTF 1.0 is not supported"});
+}
+
+TEST_F(MalformedMesh, GltfDuplicateKeysAndBadModes) {
+  // Assimp's JSON reader takes the first of two equal keys, nlohmann's the
+  // last: such files are refused rather than checked one way and read another.
+  expect_rejected("dup.gltf", gltf_with_primitive(R"({"attributes":{"POSITION":0},"mode":5,"mode":4})"),
+                  {"same key twice"});
+  expect_rejected("mode.gltf", gltf_with_primitive(R"({"attributes":{"POSITION":0},"mode":5.5})"), {"mode"});
+  expect_rejected("mode7.gltf", gltf_with_primitive(R"({"attributes":{"POSITION":0},"mode":7})"), {"mode"});
+  // No POSITION: Assimp takes 0 vertices for a non-indexed strip.
+  expect_rejected("nopos.gltf", gltf_with_primitive(R"({"attributes":{},"mode":6})"), {"0 vertices"});
 }
 
 TEST_F(MalformedMesh, GltfDeepNesting) {

@@ -197,6 +197,39 @@ TEST(ImportPly, CommentsAndExtraElementsAreSkipped) {
   EXPECT_TRIANGLES(import_text("extras.ply", text), fans({{A, B, C, D}}));
 }
 
+TEST(ImportPly, HeaderLayoutsAssimpWouldMisread) {
+  // The guard hands Assimp a clean header, so these read as intended.
+  const std::string vertex = "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
+  const std::string face = "element face 1\nproperty list uchar int vertex_indices\n";
+  const std::string body = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const auto expected = fans({{A, B, D}});
+  // A comment or a blank line between an element's properties (Assimp would
+  // drop the properties after it).
+  EXPECT_TRIANGLES(import_text("comment_in_element.ply",
+                               "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\ncomment c\nproperty float y\n"
+                               "obj_info o\nproperty float z\n" + face + "end_header\n" + body),
+                   expected);
+  EXPECT_TRIANGLES(import_text("blank_in_header.ply", "ply\nformat ascii 1.0\n\n" + vertex + "\n" + face +
+                                                          "\n\nend_header\n" + body),
+                   expected);
+  // An element Assimp does not know, before the faces: Assimp reads its
+  // count as 0 and would read its lines as faces.
+  EXPECT_TRIANGLES(import_text("unknown_element.ply", "ply\nformat ascii 1.0\n" + vertex +
+                                                          "element junk 2\nproperty int a\nproperty list uchar int b\n" +
+                                                          face + "end_header\n0 0 0\n1 0 0\n0 1 0\n7 2 8 9\n8 0\n3 0 1 2\n"),
+                   expected);
+  // Comment text that looks like an element line never reaches Assimp.
+  EXPECT_TRIANGLES(import_text("phantom.ply", "ply\nformat ascii 1.0\ncomment element face 4000000000\ncomment\n" +
+                                                  vertex + face + "end_header\n" + body),
+                   expected);
+  // Spacing, tabs and sized type names.
+  EXPECT_TRIANGLES(import_text("spacing.ply", "ply\nformat   ascii 1.0\nelement\tvertex 3\nproperty float32 x\n"
+                                              "property  float32 y\nproperty float32 z \n"
+                                              "element face 1\nproperty list uint8 int32 vertex_indices\nend_header  \n" +
+                                                  body),
+                   expected);
+}
+
 std::string binary_ply(bool big_endian, const std::string& terminator = "\n") {
   std::string s = std::string("ply\nformat ") + (big_endian ? "binary_big_endian" : "binary_little_endian") +
                   " 1.0\nelement vertex 7\nproperty float x\nproperty float y\nproperty float z\n"

@@ -9,6 +9,7 @@ add_library(rtaccel_io
   io/ray_files.cpp
   gen/scene_generators.cpp
   gen/ray_generators.cpp
+  gen/procedural_mesh.cpp
 )
 add_library(rtaccel::io ALIAS rtaccel_io)
 set_target_properties(rtaccel_io PROPERTIES EXPORT_NAME io)
@@ -17,7 +18,8 @@ target_include_directories(rtaccel_io PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(rtaccel_io PUBLIC rtaccel PRIVATE assimp::assimp)
 rtaccel_set_warnings(rtaccel_io)
-target_sources(rtaccel_io PRIVATE gen/procedural_mesh.cpp)  # bench: the "sphere[:S]" scene
+
+add_subdirectory(render)
 
 add_executable(rtaccel_cli
   main.cpp
@@ -27,7 +29,9 @@ add_executable(rtaccel_cli
   commands/trace.cpp
   commands/info.cpp
   commands/accels.cpp
+  commands/bench.cpp
+  commands/render.cpp
 )
 set_target_properties(rtaccel_cli PROPERTIES OUTPUT_NAME rtaccel)
-target_link_libraries(rtaccel_cli PRIVATE rtaccel_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(rtaccel_cli PRIVATE rtaccel_io rtaccel_bench rtaccel_render CLI11::CLI11 nlohmann_json::nlohmann_json)
 rtaccel_set_warnings(rtaccel_cli)

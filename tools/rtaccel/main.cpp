@@ -39,7 +39,8 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     const std::vector<Command> commands = {add_scene_command(app), add_rays_command(app),
                                            add_trace_command(app), add_info_command(app),
-                                           add_accels_command(app)};
+                                           add_accels_command(app), add_bench_command(app),
+                                           add_render_command(app)};
     // After the subcommands, so that only the root has it.
     app.set_help_all_flag("--help-all", "Print help for every subcommand and exit");
     // CLI11 reports an unknown subcommand only as "A subcommand is required".

@@ -1,6 +1,7 @@
 // The binary BVH node: 32 bytes of plain data.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "rtaccel/geometry.hpp"
@@ -18,9 +19,12 @@ struct Bvh2Node {
   std::uint32_t triangle_count = 0;  // 0 marks an inner node
 
   constexpr bool is_leaf() const { return triangle_count != 0; }
+  // The box as {min.x, min.y, min.z, max.x, max.y, max.z}, for intersect_box.
+  const float* bounds_data() const { return &bounds_min.x; }
   Aabb bounds() const { return {bounds_min, bounds_max}; }
 };
 
 static_assert(sizeof(Bvh2Node) == 32);
+static_assert(offsetof(Bvh2Node, bounds_max) == 12, "bounds_data() relies on min and max being contiguous");
 
 }  // namespace rtaccel::bvh

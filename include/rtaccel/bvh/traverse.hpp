@@ -44,7 +44,7 @@ inline bool traverse(std::span<const Bvh2Node> nodes, const Ray& ray, LeafInters
   float tmax = ray.tmax;
   float entry = 0.0f;
   counters.visit_node();
-  if (!intersect_box(nodes[0].bounds_min, nodes[0].bounds_max, box_ray, ray.tmin, tmax, entry)) return false;
+  if (!intersect_box(nodes[0].bounds_data(), box_ray, ray.tmin, tmax, entry)) return false;
 
   struct PendingNode {
     std::uint32_t index;
@@ -68,10 +68,8 @@ inline bool traverse(std::span<const Bvh2Node> nodes, const Ray& ray, LeafInters
       float left_entry = 0.0f, right_entry = 0.0f;
       counters.visit_node();
       counters.visit_node();
-      const bool hit_left =
-          intersect_box(nodes[left].bounds_min, nodes[left].bounds_max, box_ray, ray.tmin, tmax, left_entry);
-      const bool hit_right =
-          intersect_box(nodes[right].bounds_min, nodes[right].bounds_max, box_ray, ray.tmin, tmax, right_entry);
+      const bool hit_left = intersect_box(nodes[left].bounds_data(), box_ray, ray.tmin, tmax, left_entry);
+      const bool hit_right = intersect_box(nodes[right].bounds_data(), box_ray, ray.tmin, tmax, right_entry);
       if (hit_left && hit_right) {
         PendingNode near_child{left, left_entry}, far_child{right, right_entry};
         if (right_entry < left_entry) std::swap(near_child, far_child);

@@ -38,6 +38,8 @@ Command add_rays_command(CLI::App& root);
 Command add_trace_command(CLI::App& root);
 Command add_info_command(CLI::App& root);
 Command add_accels_command(CLI::App& root);
+Command add_bench_command(CLI::App& root);
+Command add_render_command(CLI::App& root);
 
 // ---- shared by the subcommands (common.cpp) ----------------------------------
 

@@ -4,13 +4,14 @@
 // import_mesh
 //   1. checks the file itself (exists, regular, readable, not empty) and its
 //      extension (one Assimp knows);
-//   2. for PLY and OFF, reads the file into memory and walks its structure
-//      (guard_ply / guard_off) before Assimp sees it: Assimp 5.2's readers for
-//      these formats allocate whatever a header claims, trust list lengths,
-//      overflow a line buffer, clamp or drop bad faces silently, or misread
-//      some valid files. The guards reject exactly the inputs that would
-//      crash, hang, allocate out of proportion or be misread, and hand Assimp
-//      a buffer it reads correctly;
+//   2. for PLY, OFF and glTF, reads the file into memory and checks its
+//      structure (guard_ply / guard_off / guard_gltf) before Assimp sees it:
+//      Assimp 5.2's readers for these formats allocate whatever a header
+//      claims, trust list lengths and strip lengths, overflow a line buffer
+//      or the stack, clamp or drop bad faces silently, or misread some valid
+//      files. The guards reject the inputs that would crash, hang, allocate
+//      out of proportion or be misread; PLY and OFF are then parsed by Assimp
+//      from the checked buffer (for PLY, one it reads correctly);
 //   3. imports with no post-processing, rejects scenes whose meshes are not
 //      structurally sound, then runs aiProcess_ValidateDataStructure before
 //      any index is used;
@@ -212,7 +213,6 @@ struct PlyElement {
 struct PlyHeader {
   PlyFormat format = PlyFormat::ascii;
   std::vector<PlyElement> elements;
-  std::size_t end_header_end = 0;  // offset just past the text "end_header"
   std::size_t body_offset = 0;     // offset of the first body byte
 };
 
@@ -220,11 +220,9 @@ PlyHeader parse_ply_header(const fs::path& file, std::string_view data) {
   PlyHeader header;
   std::size_t pos = 0;
   std::size_t line_no = 0;
-  std::size_t line_begin = 0;
   std::string_view line;
   auto next_line = [&]() {
     if (pos >= data.size()) return false;
-    line_begin = pos;
     const std::size_t nl = data.find('\n', pos);
     const std::size_t stop = nl == std::string_view::npos ? data.size() : nl;
     line = data.substr(pos, stop - pos);
@@ -250,7 +248,6 @@ PlyHeader parse_ply_header(const fs::path& file, std::string_view data) {
     else fail("unknown format \"" + printable(words[1]) + "\"");
   }
 
-  bool comment_inside_element = false;
   bool seen_vertex = false, seen_face = false;
   for (;;) {
     if (!next_line()) throw IoError(file, "truncated PLY header: no end_header line");
@@ -259,16 +256,12 @@ PlyHeader parse_ply_header(const fs::path& file, std::string_view data) {
     for (char c : line)
       if (c == '\0' || c == '\r' || c == '\f') fail("contains a NUL, carriage return or form feed character");
     const auto words = split_words(line);
-    if (words.empty()) fail("blank line (Assimp 5.2 misreads headers with blank lines)");
+    if (words.empty()) continue;
     const std::string_view keyword = words[0];
 
-    if (keyword == "comment" || keyword == "obj_info") {
-      if (!header.elements.empty()) comment_inside_element = true;
-      continue;
-    }
+    if (keyword == "comment" || keyword == "obj_info") continue;
     if (keyword == "end_header") {
       if (words.size() != 1) fail("unexpected text after end_header");
-      header.end_header_end = line_begin + static_cast<std::size_t>(words[0].data() - line.data()) + words[0].size();
       header.body_offset = pos;
       break;
     }
@@ -293,14 +286,10 @@ PlyHeader parse_ply_header(const fs::path& file, std::string_view data) {
         fail("an element named \"TextureFile\" is not supported");
       }
       header.elements.push_back(std::move(element));
-      comment_inside_element = false;
       continue;
     }
     if (keyword == "property") {
       if (header.elements.empty()) fail("property before any element");
-      if (comment_inside_element)
-        fail("property after a comment inside element \"" + printable(header.elements.back().name) +
-             "\" (Assimp 5.2 drops it; put comments before or between elements)");
       PlyProperty property;
       if (words.size() >= 2 && words[1] == "list") {
         if (words.size() != 5) fail("expected \"property list <count type> <value type> <name>\"");
@@ -498,20 +487,61 @@ void check_ply_body_ascii(const fs::path& file, std::string_view data, const Ply
   }
 }
 
-// Validates a PLY file and returns the bytes to hand to Assimp.
-std::string guard_ply(const fs::path& file, std::string data) {
-  const PlyHeader header = parse_ply_header(file, data);
-  if (header.format == PlyFormat::ascii) {
-    check_ply_body_ascii(file, data, header);
-    // Assimp's line reader mis-parses a last line that has no line break.
-    if (data.back() != '\n') data += '\n';
-  } else {
-    check_ply_body_binary(file, data, header);
-    // Assimp drops the first body byte when it is 0x0A (it takes it for the
-    // rest of a CR LF), unless the header really ends in CR LF: make it so.
-    data.replace(header.end_header_end, header.body_offset - header.end_header_end, "\r\n");
+const char* ply_type_name(PlyType t) {
+  switch (t) {
+    case PlyType::int8: return "char";
+    case PlyType::uint8: return "uchar";
+    case PlyType::int16: return "short";
+    case PlyType::uint16: return "ushort";
+    case PlyType::int32: return "int";
+    case PlyType::uint32: return "uint";
+    case PlyType::float32: return "float";
+    case PlyType::float64: return "double";
   }
-  return data;
+  return "double";
+}
+
+// The header as Assimp 5.2 reads it correctly. Its header parser re-reads a
+// stale line buffer after skipping a comment (which can conjure up elements
+// from an earlier line's text), drops properties that follow a comment or a
+// blank line, and reads the count of an element with a name it does not know
+// as 0 (so the next element's reader starts on that element's data). So: no
+// comments, blank lines or odd spacing, canonical type names, and elements
+// Assimp ignores renamed to "edge", one it parses and then ignores. For
+// binary files the header ends in CR LF, or Assimp drops a first body byte of
+// 0x0A, taking it for the rest of a line break.
+std::string canonical_ply_header(const PlyHeader& header) {
+  std::string out = "ply\nformat ";
+  out += header.format == PlyFormat::ascii                  ? "ascii"
+         : header.format == PlyFormat::binary_little_endian ? "binary_little_endian"
+                                                            : "binary_big_endian";
+  out += " 1.0\n";
+  for (const PlyElement& element : header.elements) {
+    const bool known = element.name == "vertex" || element.name == "face" || element.name == "material";
+    out += "element " + (known ? element.name : std::string("edge")) + " " + to_string(element.count) + "\n";
+    for (const PlyProperty& p : element.properties) {
+      out += "property ";
+      if (p.is_list) out += std::string("list ") + ply_type_name(p.count_type) + " ";
+      out += std::string(ply_type_name(p.value_type)) + " " + p.name + "\n";
+    }
+  }
+  out += header.format == PlyFormat::ascii ? "end_header\n" : "end_header\r\n";
+  return out;
+}
+
+// Validates a PLY file and returns the bytes to hand to Assimp: the same
+// elements and body under a header Assimp reads as intended.
+std::string guard_ply(const fs::path& file, const std::string& data) {
+  const PlyHeader header = parse_ply_header(file, data);
+  if (header.format == PlyFormat::ascii)
+    check_ply_body_ascii(file, data, header);
+  else
+    check_ply_body_binary(file, data, header);
+  std::string out = canonical_ply_header(header);
+  out.append(data, header.body_offset, std::string::npos);
+  // Assimp's line reader mis-parses a last ASCII line that has no line break.
+  if (header.format == PlyFormat::ascii && !out.empty() && out.back() != '\n') out += '\n';
+  return out;
 }
 
 // ---------------------------------------------------------------------------
@@ -670,8 +700,8 @@ void guard_off(const fs::path& file, const std::string& data) {
 // overflows the stack), allocates `count - 2` faces for triangle strips and
 // fans and `count - 1` for line strips without checking count (a strip of one
 // index asks for 2^64 - 1 faces; a fan of two writes past a zero-length
-// array), and its glTF 1.0 reader dereferences faces it has not filled in
-// for strips and fans of more than one triangle.
+// array); its glTF 1.0 reader checks even less (it dereferences faces it has
+// not filled in for strips and fans, and reads accessors past their data).
 
 constexpr int kGltfMaxNesting = 256;
 
@@ -729,13 +759,39 @@ const nlohmann::json* gltf_lookup(const nlohmann::json& root, const char* collec
   return nullptr;
 }
 
+// An accessor's "count" as Assimp reads it: an unsigned integer, else 0.
+std::uint64_t gltf_accessor_count(const nlohmann::json* accessor) {
+  if (accessor == nullptr || !accessor->is_object()) return 0;
+  const auto count = accessor->find("count");
+  return count != accessor->end() && count->is_number_unsigned() ? count->get<std::uint64_t>() : 0;
+}
+
 void guard_gltf(const fs::path& file, std::string_view data) {
   const std::string_view json = gltf_json(file, data);
   if (json_nesting(json) > kGltfMaxNesting)
     throw IoError(file, "glTF JSON nested more than " + to_string(kGltfMaxNesting) +
                             " levels deep (Assimp 5.2 would overflow its stack)");
-  const nlohmann::json root = nlohmann::json::parse(json.begin(), json.end(), nullptr, false);
+  // Assimp's JSON reader takes the first of two equal keys, this one the
+  // last: refuse files where that could make a difference.
+  std::vector<std::vector<std::string>> keys;
+  bool duplicate_key = false;
+  const auto on_event = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    using Event = nlohmann::json::parse_event_t;
+    if (event == Event::object_start) {
+      keys.emplace_back();
+    } else if (event == Event::object_end) {
+      if (!keys.empty()) keys.pop_back();
+    } else if (event == Event::key && !keys.empty() && parsed.is_string()) {
+      const std::string& key = parsed.get_ref<const std::string&>();
+      auto& seen = keys.back();
+      if (std::find(seen.begin(), seen.end(), key) != seen.end()) duplicate_key = true;
+      seen.push_back(key);
+    }
+    return true;
+  };
+  const nlohmann::json root = nlohmann::json::parse(json.begin(), json.end(), on_event, false);
   if (root.is_discarded()) throw IoError(file, "glTF: not valid JSON");
+  if (duplicate_key) throw IoError(file, "glTF: a JSON object has the same key twice");
   if (!root.is_object()) throw IoError(file, "glTF: the JSON is not an object");
 
   bool version1 = false;
@@ -746,6 +802,15 @@ void guard_gltf(const fs::path& file, std::string_view data) {
                                       : (version->is_number() && version->get<double>() < 2.0);
   }
 
+  // Assimp tries its glTF 1.0 reader first, and that one loads the whole
+  // scene whenever "scene" names it by string id (glTF 1.0 style), whatever
+  // the version says. It checks no accessor against its buffer view, and
+  // Debian's build stops the process on the resulting assertion.
+  const auto scene = root.find("scene");
+  if (version1 || (scene != root.end() && scene->is_string()))
+    throw IoError(file, "glTF 1.0 is not supported (Assimp 5.2's glTF 1.0 reader does not check its input); "
+                        "convert the file to glTF 2.0");
+
   const auto meshes = root.find("meshes");
   if (meshes == root.end() || !(meshes->is_array() || meshes->is_object())) return;
   for (const auto& mesh : *meshes) {
@@ -755,30 +820,25 @@ void guard_gltf(const fs::path& file, std::string_view data) {
     for (const auto& primitive : *primitives) {
       if (!primitive.is_object()) continue;
       const auto mode_field = primitive.find("mode");
-      if (mode_field == primitive.end() || !mode_field->is_number_integer()) continue;  // triangles by default
-      const std::int64_t mode = mode_field->get<std::int64_t>();
+      if (mode_field == primitive.end()) continue;  // triangles
+      if (!mode_field->is_number_unsigned() || mode_field->get<std::uint64_t>() > 6)
+        throw IoError(file, "glTF primitive mode is not one of 0 to 6");
+      const auto mode = mode_field->get<std::uint64_t>();
       if (mode != 2 && mode != 3 && mode != 5 && mode != 6) continue;  // loops, line strips, strips, fans
-      if (version1 && (mode == 5 || mode == 6))
-        throw IoError(file, "glTF 1.0 triangle strips and fans are not supported (Assimp 5.2 crashes on them)");
-      // The vertices the mode strings together: the index accessor's, or
-      // the positions' when there are no indices.
-      const nlohmann::json* accessor = nullptr;
-      if (const auto indices = primitive.find("indices"); indices != primitive.end()) {
-        accessor = gltf_lookup(root, "accessors", *indices);
-      } else if (const auto attributes = primitive.find("attributes");
-                 attributes != primitive.end() && attributes->is_object()) {
+      // The vertices the mode strings together: the index accessor's when
+      // Assimp finds one, else the positions' (0 when it finds none).
+      std::uint64_t vertices = 0;
+      if (const auto attributes = primitive.find("attributes"); attributes != primitive.end() && attributes->is_object())
         if (const auto position = attributes->find("POSITION"); position != attributes->end())
-          accessor = gltf_lookup(root, "accessors", *position);
-      }
-      if (accessor == nullptr || !accessor->is_object()) continue;  // Assimp reports the broken reference
-      const auto count = accessor->find("count");
-      if (count == accessor->end() || !count->is_number()) continue;
-      const double n = count->get<double>();
-      const double minimum = (mode == 5 || mode == 6) ? 3 : 2;
-      if (n < minimum)
-        throw IoError(file, std::string("glTF primitive with ") + (mode >= 5 ? "triangle strip or fan" : "line strip or loop") +
-                                " mode has " + to_string(static_cast<std::uint64_t>(std::max(0.0, n))) +
-                                " vertices, fewer than " + to_string(static_cast<std::uint64_t>(minimum)));
+          vertices = gltf_accessor_count(gltf_lookup(root, "accessors", *position));
+      if (const auto indices = primitive.find("indices"); indices != primitive.end())
+        if (const nlohmann::json* accessor = gltf_lookup(root, "accessors", *indices))
+          vertices = std::min(vertices, gltf_accessor_count(accessor));
+      const std::uint64_t minimum = (mode == 5 || mode == 6) ? 3 : 2;
+      if (vertices < minimum)
+        throw IoError(file, std::string("glTF primitive with ") +
+                                (mode >= 5 ? "triangle strip or fan" : "line strip or loop") + " mode has " +
+                                to_string(vertices) + " vertices, fewer than " + to_string(minimum));
     }
   }
 }
