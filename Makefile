@@ -1,7 +1,8 @@
 # rtaccel developer entry points. Everything goes through CMake; this file only
 # strings the steps together.
 #
-#   make demo            deps, Release build in build/, meshes, scripts/demo.sh
+#   make demo            deps, Release build of the CLI, meshes, then `rtaccel bench` (out/bench/)
+#   make demo-trace      the CLI's trace JSON lines for every accelerator (scripts/demo.sh)
 #   make build           deps, Release build in build/
 #   make test            make build, then the whole ctest suite
 #   make test-sanitize   the suite again under ASan + UBSan, in build-asan/
@@ -33,7 +34,7 @@ SANITIZER_ENV = ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:print_stacktrace=1 \
 CTEST_ARGS = --output-on-failure --no-tests=error -j$(JOBS)
 
 .PHONY: all deps configure build test configure-sanitize build-sanitize test-sanitize \
-        meshes demo install clean distclean help
+        meshes demo demo-trace build-cli install clean distclean help
 
 all: build
 
@@ -65,7 +66,14 @@ test-sanitize: build-sanitize
 meshes:
 	-@bash scripts/fetch-meshes.sh $(MESH_DIR)
 
-demo: build meshes
+# The main job needs only the command-line tool, not the test suite.
+build-cli: configure
+	$(CMAKE) --build $(BUILD_DIR) -j $(JOBS) --target rtaccel_cli
+
+demo: build-cli meshes
+	$(BUILD_DIR)/tools/rtaccel/rtaccel bench --mesh-dir $(MESH_DIR) --out $(OUT_DIR)/bench
+
+demo-trace: build-cli meshes
 	RTACCEL_CLI=$(BUILD_DIR)/tools/rtaccel/rtaccel OUT_DIR=$(OUT_DIR) MESH_DIR=$(MESH_DIR) \
 	  bash scripts/demo.sh
 

@@ -35,7 +35,10 @@ struct BuildOptions {
   float sah_triangle_cost = 1.0f;
 
   // Uniform grid: about grid_lambda * triangles cells (Cleary and Wyvill 1988),
-  // never more than grid_max_cells.
+  // never more than grid_max_cells. A sweep of lambda = 0.5..16 on bunny00,
+  // uniform:100000 and clustered:100000 (primary and diffuse rays, one
+  // thread) showed a flat optimum between 2 and 8, falling off outside it;
+  // 4 sits in the middle of that plateau.
   float grid_lambda = 4.0f;
   std::size_t grid_max_cells = std::size_t{1} << 24;
 };

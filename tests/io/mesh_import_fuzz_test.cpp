@@ -10,6 +10,11 @@
 #include "io_test_support.hpp"
 #include "rtaccel/io/mesh_import.hpp"
 
+// Assimp 5.2's OBJ and STL readers leak what they had built when they give up
+// on a malformed file; those leaks are Assimp's, not the wrapper's. (Read by
+// LeakSanitizer in sanitizer builds, unused otherwise.)
+extern "C" const char* __lsan_default_suppressions() { return "leak:libassimp.so\n"; }
+
 namespace rtaccel::io::test {
 namespace {
 

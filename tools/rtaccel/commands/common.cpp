@@ -91,6 +91,13 @@ void add_build_options(CLI::App& app, BuildOptions& options, bool with_accel) {
                  "SAH cost of testing one triangle")
       ->check(finite_validator())
       ->capture_default_str();
+  app.add_option("--grid-lambda", options.grid_lambda,
+                 "Grid: about this many cells per triangle")
+      ->check(finite_validator())
+      ->capture_default_str();
+  app.add_option("--grid-max-cells", options.grid_max_cells, "Grid: most cells in all")
+      ->check(decimal_validator())
+      ->capture_default_str();
 }
 
 std::unique_ptr<Accelerator> build_accelerator(const TriangleMesh& mesh, const BuildOptions& options) {
@@ -105,6 +112,8 @@ std::unique_ptr<Accelerator> build_accelerator(const TriangleMesh& mesh, const B
         {"sah_traversal_cost", "--sah-traversal-cost"},
         {"sah_triangle_cost", "--sah-triangle-cost"},
         {"threads", "--threads"},
+        {"grid_lambda", "--grid-lambda"},
+        {"grid_max_cells", "--grid-max-cells"},
     };
     const std::string message = e.what();
     for (const auto& [field, flag] : kFlags) {
