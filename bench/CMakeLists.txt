@@ -5,10 +5,27 @@ find_package(nlohmann_json REQUIRED)
 find_package(embree 3 QUIET)
 
 add_library(rtaccel_bench STATIC
+  # The measurement: run_bench() and what it calls, in that order.
   bench.cpp
   scenes.cpp
   machine.cpp
-  tables.cpp
+  progress.cpp
+  scene_run.cpp
+  ray_sets.cpp
+  timing_loop.cpp
+  agreement.cpp
+  statistics.cpp
+  ratios.cpp
+  embree_run.cpp
+  pictures.cpp
+  json_fields.cpp
+  # The tables and report.md, rendered from the JSON.
+  terminal_tables.cpp
+  report.cpp
+  findings.cpp
+  scene_tables.cpp
+  text_table.cpp
+  number_format.cpp
 )
 target_include_directories(rtaccel_bench PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rtaccel_bench

@@ -10,8 +10,8 @@
 
 #include <oneapi/tbb/version.h>
 
-#include "bench/bench_internal.hpp"
 #include "bench/embree_tracer.hpp"
+#include "bench/machine.hpp"
 
 #ifndef RTACCEL_BUILD_TYPE
 #define RTACCEL_BUILD_TYPE "unknown"

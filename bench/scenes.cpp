@@ -1,6 +1,4 @@
 // Scene selection for the bench: default scene lists, loading, file names.
-#include <unistd.h>
-
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -61,12 +59,6 @@ std::string scene_file_name(const std::string& spec) {
   }
   if (name.empty()) name = "scene";
   return name;
-}
-
-bool progress_wanted() {
-  const char* ci = std::getenv("CI");
-  if (ci != nullptr) return false;
-  return ::isatty(STDERR_FILENO) == 1;
 }
 
 }  // namespace rtaccel::bench

@@ -23,7 +23,7 @@ Factory bvh2_factory(const char* name) {
     const auto start = std::chrono::steady_clock::now();
     bvh::Bvh2 tree = Builder(options).build(mesh);
     const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    return std::make_unique<bvh::Bvh2Accelerator>(name, std::move(tree), mesh, options, build_ms);
+    return bvh::make_bvh2_accelerator(name, std::move(tree), mesh, options, build_ms);
   };
 }
 
@@ -34,16 +34,10 @@ struct Registration {
 
 const std::vector<Registration>& registry() {
   static const std::vector<Registration> entries = {
-      {"naive",
-       [](const TriangleMesh& mesh, const BuildOptions& options) -> std::unique_ptr<Accelerator> {
-         return std::make_unique<naive::NaiveAccelerator>(mesh, options);
-       }},
+      {"naive", naive::make_naive_accelerator},
       {"bvh-median", bvh2_factory<bvh::ObjectMedianBuilder>("bvh-median")},
       {"bvh-sah", bvh2_factory<bvh::BinnedSahBuilder>("bvh-sah")},
-      {"grid",
-       [](const TriangleMesh& mesh, const BuildOptions& options) -> std::unique_ptr<Accelerator> {
-         return std::make_unique<grid::GridAccelerator>(mesh, options);
-       }},
+      {"grid", grid::make_grid_accelerator},
   };
   return entries;
 }
@@ -73,6 +67,10 @@ void validate(const BuildOptions& options) {
 }
 
 }  // namespace
+
+const char* to_string(TriangleTest test) {
+  return test == TriangleTest::moller_trumbore ? "moller-trumbore" : "watertight";
+}
 
 std::vector<std::string> accelerator_names() {
   std::vector<std::string> names;

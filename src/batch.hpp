@@ -40,26 +40,26 @@ inline void check_batch_sizes(std::size_t rays, std::size_t results) {
                                 std::to_string(results) + " results");
 }
 
-// Closest-hit and any-hit batches over any structure with inline
-// intersect(const Ray&) -> Hit and occluded(const Ray&) -> bool.
-template <class Structure>
+// Closest-hit, any-hit and counting batches over any structure with inline
+// intersect<Test>(ray[, counters]) -> Hit and occluded<Test>(ray) -> bool.
+template <class Test, class Structure>
 void intersect_batch(const Structure& structure, unsigned threads, std::span<const Ray> rays, std::span<Hit> hits) {
   check_batch_sizes(rays.size(), hits.size());
   for_each_ray_parallel(threads, rays.size(), [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) hits[i] = structure.intersect(rays[i]);
+    for (std::size_t i = begin; i < end; ++i) hits[i] = structure.template intersect<Test>(rays[i]);
   });
 }
 
-template <class Structure>
+template <class Test, class Structure>
 void occluded_batch(const Structure& structure, unsigned threads, std::span<const Ray> rays,
                     std::span<std::uint8_t> occluded) {
   check_batch_sizes(rays.size(), occluded.size());
   for_each_ray_parallel(threads, rays.size(), [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) occluded[i] = structure.occluded(rays[i]) ? 1 : 0;
+    for (std::size_t i = begin; i < end; ++i) occluded[i] = structure.template occluded<Test>(rays[i]) ? 1 : 0;
   });
 }
 
-template <class Structure>
+template <class Test, class Structure>
 void intersect_counting_batch(const Structure& structure, unsigned threads, std::span<const Ray> rays,
                               std::span<Hit> hits, std::span<RayCost> costs) {
   check_batch_sizes(rays.size(), hits.size());
@@ -67,11 +67,22 @@ void intersect_counting_batch(const Structure& structure, unsigned threads, std:
   for_each_ray_parallel(threads, rays.size(), [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       bvh::TraversalCounters counters;
-      hits[i] = structure.intersect(rays[i], counters);
+      hits[i] = structure.template intersect<Test>(rays[i], counters);
       costs[i] = {static_cast<std::uint32_t>(counters.nodes_visited),
                   static_cast<std::uint32_t>(counters.triangles_tested)};
     }
   });
+}
+
+// Runs body.template operator()<Test>() with the chosen triangle test: the
+// choice is made once per batch, the per-ray code is specialized for it.
+template <class Body>
+void with_triangle_test(TriangleTest test, Body&& body) {
+  if (test == TriangleTest::moller_trumbore) {
+    body.template operator()<MollerTrumboreTest>();
+  } else {
+    body.template operator()<WatertightTest>();
+  }
 }
 
 }  // namespace rtaccel::detail

@@ -22,6 +22,9 @@ namespace rtaccel {
 struct BuildOptions {
   std::string accel = "bvh-sah";  // see accelerator_names()
   unsigned threads = 0;           // 0: all hardware threads
+  // Every structure runs either test; watertight is the default (its cost is
+  // measured in docs/bench.md) because a ray through a shared edge must not leak.
+  TriangleTest triangle_test = TriangleTest::watertight;
 
   // BVH builders.
   unsigned max_leaf_size = 4;       // bvh-median: a node with more triangles is split
@@ -64,6 +67,7 @@ struct AccelStats {
   float sah_traversal_cost = 0;
   float sah_triangle_cost = 0;
   double build_ms = 0;
+  std::string triangle_test;  // "watertight" or "moller-trumbore"
 
   // Uniform grid only (nodes counts its cells, leaves its non-empty cells).
   std::array<int, 3> cells_per_axis{0, 0, 0};

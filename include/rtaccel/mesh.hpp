@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "rtaccel/geometry.hpp"
+#include "rtaccel/triangle.hpp"
 
 namespace rtaccel {
 
@@ -37,6 +38,10 @@ struct TriangleMesh {
   std::vector<std::array<std::uint32_t, 3>> indices;
 
   std::size_t triangle_count() const { return indices.size(); }
+  // The corners of triangle i; its indices must be in range.
+  TriangleVertices vertices(std::size_t i) const {
+    return {positions[indices[i][0]], positions[indices[i][1]], positions[indices[i][2]]};
+  }
 
   // Classifies every triangle. A triangle is degenerate when the cross
   // product of its edges is exactly zero: such a triangle has no plane, and

@@ -25,9 +25,7 @@ void store_leaf_triangles(const TriangleMesh& mesh, std::span<const BuildPrimiti
   bvh.triangle_ids.resize(leaf_order.size());
   for (std::size_t i = 0; i < leaf_order.size(); ++i) {
     const std::uint32_t id = leaf_order[i].triangle_id;
-    const auto& tri = mesh.indices[id];
-    bvh.triangles[i] =
-        PrecomputedTriangle::from_vertices(mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]);
+    bvh.triangles[i] = mesh.vertices(id);
     bvh.triangle_ids[i] = id;
   }
 }

@@ -1,41 +1,30 @@
 #include "bvh2_accelerator.hpp"
 
-#include "../batch.hpp"
+#include "../structure_accelerator.hpp"
 
 namespace rtaccel::bvh {
 
-Bvh2Accelerator::Bvh2Accelerator(std::string name, Bvh2 bvh, const TriangleMesh& mesh, const BuildOptions& options,
-                                 double build_ms)
-    : bvh_(std::move(bvh)), threads_(options.threads) {
-  const Bvh2Shape shape = measure_shape(bvh_, options.sah_traversal_cost, options.sah_triangle_cost);
-  stats_.accel = std::move(name);
-  stats_.triangles = mesh.triangle_count();
-  stats_.valid_triangles = bvh_.triangles.size();
-  stats_.nodes = shape.nodes;
-  stats_.leaves = shape.leaves;
-  stats_.max_depth = shape.max_depth;
-  stats_.mean_leaf_triangles = shape.mean_leaf_triangles;
-  stats_.max_leaf_triangles = shape.max_leaf_triangles;
-  stats_.bytes_per_node = sizeof(Bvh2Node);
-  stats_.node_bytes = bvh_.nodes.size() * sizeof(Bvh2Node);
-  stats_.index_bytes = bvh_.triangle_ids.size() * sizeof(std::uint32_t);
-  stats_.triangle_bytes = bvh_.triangles.size() * sizeof(PrecomputedTriangle);
-  stats_.sah_cost = shape.sah_cost;
-  stats_.sah_traversal_cost = options.sah_traversal_cost;
-  stats_.sah_triangle_cost = options.sah_triangle_cost;
-  stats_.build_ms = build_ms;
-}
-
-void Bvh2Accelerator::intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
-  detail::intersect_batch(bvh_, threads_, rays, hits);
-}
-
-void Bvh2Accelerator::occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const {
-  detail::occluded_batch(bvh_, threads_, rays, occluded);
-}
-
-void Bvh2Accelerator::intersect_counting(std::span<const Ray> rays, std::span<Hit> hits, std::span<RayCost> costs) const {
-  detail::intersect_counting_batch(bvh_, threads_, rays, hits, costs);
+std::unique_ptr<Accelerator> make_bvh2_accelerator(std::string name, Bvh2 bvh, const TriangleMesh& mesh,
+                                                   const BuildOptions& options, double build_ms) {
+  const Bvh2Shape shape = measure_shape(bvh, options.sah_traversal_cost, options.sah_triangle_cost);
+  AccelStats stats;
+  stats.accel = std::move(name);
+  stats.triangles = mesh.triangle_count();
+  stats.valid_triangles = bvh.triangles.size();
+  stats.nodes = shape.nodes;
+  stats.leaves = shape.leaves;
+  stats.max_depth = shape.max_depth;
+  stats.mean_leaf_triangles = shape.mean_leaf_triangles;
+  stats.max_leaf_triangles = shape.max_leaf_triangles;
+  stats.bytes_per_node = sizeof(Bvh2Node);
+  stats.node_bytes = bvh.nodes.size() * sizeof(Bvh2Node);
+  stats.index_bytes = bvh.triangle_ids.size() * sizeof(std::uint32_t);
+  stats.triangle_bytes = bvh.triangles.size() * sizeof(TriangleVertices);
+  stats.sah_cost = shape.sah_cost;
+  stats.sah_traversal_cost = options.sah_traversal_cost;
+  stats.sah_triangle_cost = options.sah_triangle_cost;
+  stats.build_ms = build_ms;
+  return std::make_unique<detail::StructureAccelerator<Bvh2>>(std::move(bvh), options, std::move(stats));
 }
 
 }  // namespace rtaccel::bvh

@@ -1,48 +1,40 @@
 #include "grid_accelerator.hpp"
 
+#include <algorithm>
 #include <chrono>
 
-#include "../batch.hpp"
+#include "../structure_accelerator.hpp"
+#include "rtaccel/grid/uniform_grid.hpp"
 
 namespace rtaccel::grid {
 
-GridAccelerator::GridAccelerator(const TriangleMesh& mesh, const BuildOptions& options) : threads_(options.threads) {
+std::unique_ptr<Accelerator> make_grid_accelerator(const TriangleMesh& mesh, const BuildOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  grid_ = build_uniform_grid(mesh, options);
-  stats_.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  stats_.accel = "grid";
-  stats_.triangles = mesh.triangle_count();
-  stats_.valid_triangles = grid_.triangles.size();
-  stats_.cells_per_axis = grid_.cells_per_axis;
-  stats_.nodes = grid_.cell_count();
+  UniformGrid grid = build_uniform_grid(mesh, options);
+  AccelStats stats;
+  stats.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  stats.accel = "grid";
+  stats.triangles = mesh.triangle_count();
+  stats.valid_triangles = grid.triangles.size();
+  stats.cells_per_axis = grid.cells_per_axis;
+  stats.nodes = grid.cell_count();
   std::size_t empty = 0, largest = 0;
-  for (std::size_t cell = 0; cell < grid_.cell_count(); ++cell) {
-    const std::size_t count = grid_.cell_offsets[cell + 1] - grid_.cell_offsets[cell];
+  for (std::size_t cell = 0; cell < grid.cell_count(); ++cell) {
+    const std::size_t count = grid.cell_offsets[cell + 1] - grid.cell_offsets[cell];
     empty += count == 0;
     largest = std::max(largest, count);
   }
-  stats_.leaves = grid_.cell_count() - empty;
-  stats_.empty_cell_fraction = grid_.cell_count() ? double(empty) / double(grid_.cell_count()) : 0.0;
-  stats_.max_leaf_triangles = largest;
-  stats_.mean_leaf_triangles = stats_.leaves ? double(grid_.references.size()) / double(stats_.leaves) : 0.0;
-  stats_.references_per_triangle =
-      grid_.triangles.empty() ? 0.0 : double(grid_.references.size()) / double(grid_.triangles.size());
-  stats_.bytes_per_node = sizeof(std::uint32_t);
-  stats_.node_bytes = grid_.cell_offsets.size() * sizeof(std::uint32_t);
-  stats_.index_bytes = (grid_.references.size() + grid_.triangle_ids.size()) * sizeof(std::uint32_t);
-  stats_.triangle_bytes = grid_.triangles.size() * sizeof(PrecomputedTriangle);
-}
-
-void GridAccelerator::intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
-  detail::intersect_batch(grid_, threads_, rays, hits);
-}
-
-void GridAccelerator::occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const {
-  detail::occluded_batch(grid_, threads_, rays, occluded);
-}
-
-void GridAccelerator::intersect_counting(std::span<const Ray> rays, std::span<Hit> hits, std::span<RayCost> costs) const {
-  detail::intersect_counting_batch(grid_, threads_, rays, hits, costs);
+  stats.leaves = grid.cell_count() - empty;
+  stats.empty_cell_fraction = grid.cell_count() ? double(empty) / double(grid.cell_count()) : 0.0;
+  stats.max_leaf_triangles = largest;
+  stats.mean_leaf_triangles = stats.leaves ? double(grid.references.size()) / double(stats.leaves) : 0.0;
+  stats.references_per_triangle =
+      grid.triangles.empty() ? 0.0 : double(grid.references.size()) / double(grid.triangles.size());
+  stats.bytes_per_node = sizeof(std::uint32_t);
+  stats.node_bytes = grid.cell_offsets.size() * sizeof(std::uint32_t);
+  stats.index_bytes = (grid.references.size() + grid.triangle_ids.size()) * sizeof(std::uint32_t);
+  stats.triangle_bytes = grid.triangles.size() * sizeof(TriangleVertices);
+  return std::make_unique<detail::StructureAccelerator<UniformGrid>>(std::move(grid), options, std::move(stats));
 }
 
 }  // namespace rtaccel::grid

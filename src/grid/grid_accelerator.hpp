@@ -1,22 +1,11 @@
 #pragma once
 
+#include <memory>
+
 #include "rtaccel/accelerator.hpp"
-#include "rtaccel/grid/uniform_grid.hpp"
 
 namespace rtaccel::grid {
 
-class GridAccelerator final : public Accelerator {
- public:
-  GridAccelerator(const TriangleMesh& mesh, const BuildOptions& options);
-  void intersect(std::span<const Ray> rays, std::span<Hit> hits) const override;
-  void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const override;
-  AccelStats stats() const override { return stats_; }
-  void intersect_counting(std::span<const Ray> rays, std::span<Hit> hits, std::span<RayCost> costs) const override;
-
- private:
-  UniformGrid grid_;
-  unsigned threads_;
-  AccelStats stats_;
-};
+std::unique_ptr<Accelerator> make_grid_accelerator(const TriangleMesh& mesh, const BuildOptions& options);
 
 }  // namespace rtaccel::grid

@@ -7,6 +7,7 @@
 
 #include "rtaccel/grid/triangle_box_overlap.hpp"
 #include "rtaccel/grid/uniform_grid.hpp"
+#include "rtaccel/naive/naive.hpp"
 
 namespace rtaccel::grid {
 
@@ -31,8 +32,8 @@ class GridInserter {
   // Calls emit(cell_index) for every cell the (enlarged-cell) test says the
   // triangle overlaps, in increasing cell order.
   template <class Emit>
-  void for_each_cell(const PrecomputedTriangle& tri, Emit&& emit) const {
-    const Vec3f a = tri.v0, b = tri.v0 + tri.edge1, c = tri.v0 + tri.edge2;
+  void for_each_cell(const TriangleVertices& tri, Emit&& emit) const {
+    const Vec3f a = tri.v0, b = tri.v1, c = tri.v2;
     const CellRange range = cell_range(a, b, c);
     const bool single_cell = range.lo[0] == range.hi[0] && range.lo[1] == range.hi[1] && range.lo[2] == range.hi[2];
     const std::size_t nx = std::size_t(grid_.cells_per_axis[0]);
@@ -108,14 +109,9 @@ std::array<int, 3> choose_resolution(const Aabb& bounds, std::size_t triangles, 
 
 UniformGrid build_uniform_grid(const TriangleMesh& mesh, const BuildOptions& options) {
   UniformGrid grid;
-  const MeshValidation validation = mesh.validate();
-  for (std::size_t i = 0; i < mesh.indices.size(); ++i) {
-    if (validation.flags[i] != TriangleFlag::valid) continue;
-    const auto& tri = mesh.indices[i];
-    grid.triangles.push_back(
-        PrecomputedTriangle::from_vertices(mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]));
-    grid.triangle_ids.push_back(static_cast<std::uint32_t>(i));
-  }
+  naive::TriangleList valid = naive::TriangleList::build(mesh);
+  grid.triangles = std::move(valid.triangles);
+  grid.triangle_ids = std::move(valid.triangle_ids);
   grid.bounds = padded_bounds(mesh.bounds());
   const std::size_t triangle_count = grid.triangles.size();
   if (triangle_count == 0) {

@@ -2,7 +2,8 @@
 
 #include <chrono>
 
-#include "../batch.hpp"
+#include "../structure_accelerator.hpp"
+#include "rtaccel/naive/naive.hpp"
 
 namespace rtaccel::naive {
 
@@ -13,37 +14,23 @@ TriangleList TriangleList::build(const TriangleMesh& mesh) {
   list.triangle_ids.reserve(validation.valid);
   for (std::size_t i = 0; i < mesh.indices.size(); ++i) {
     if (validation.flags[i] != TriangleFlag::valid) continue;
-    const auto& tri = mesh.indices[i];
-    list.triangles.push_back(
-        PrecomputedTriangle::from_vertices(mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]));
+    list.triangles.push_back(mesh.vertices(i));
     list.triangle_ids.push_back(static_cast<std::uint32_t>(i));
   }
   return list;
 }
 
-NaiveAccelerator::NaiveAccelerator(const TriangleMesh& mesh, const BuildOptions& options)
-    : threads_(options.threads) {
+std::unique_ptr<Accelerator> make_naive_accelerator(const TriangleMesh& mesh, const BuildOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  list_ = TriangleList::build(mesh);
-  const auto stop = std::chrono::steady_clock::now();
-  stats_.accel = "naive";
-  stats_.triangles = mesh.triangle_count();
-  stats_.valid_triangles = list_.triangles.size();
-  stats_.triangle_bytes = list_.triangles.size() * sizeof(PrecomputedTriangle);
-  stats_.index_bytes = list_.triangle_ids.size() * sizeof(std::uint32_t);
-  stats_.build_ms = std::chrono::duration<double, std::milli>(stop - start).count();
-}
-
-void NaiveAccelerator::intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
-  detail::intersect_batch(list_, threads_, rays, hits);
-}
-
-void NaiveAccelerator::occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const {
-  detail::occluded_batch(list_, threads_, rays, occluded);
-}
-
-void NaiveAccelerator::intersect_counting(std::span<const Ray> rays, std::span<Hit> hits, std::span<RayCost> costs) const {
-  detail::intersect_counting_batch(list_, threads_, rays, hits, costs);
+  TriangleList list = TriangleList::build(mesh);
+  AccelStats stats;
+  stats.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  stats.accel = "naive";
+  stats.triangles = mesh.triangle_count();
+  stats.valid_triangles = list.triangles.size();
+  stats.triangle_bytes = list.triangles.size() * sizeof(TriangleVertices);
+  stats.index_bytes = list.triangle_ids.size() * sizeof(std::uint32_t);
+  return std::make_unique<detail::StructureAccelerator<TriangleList>>(std::move(list), options, std::move(stats));
 }
 
 }  // namespace rtaccel::naive

@@ -17,10 +17,20 @@ struct SceneCase {
   std::string kind;  // "uniform" or "clustered"
   std::size_t triangles;
   std::uint64_t seed;
+  TriangleTest test = TriangleTest::watertight;
 };
 
 std::string case_name(const SceneCase& scene) {
-  return scene.kind + "_" + std::to_string(scene.triangles) + "_seed" + std::to_string(scene.seed);
+  std::string name = scene.kind + "_" + std::to_string(scene.triangles) + "_seed" + std::to_string(scene.seed);
+  return scene.test == TriangleTest::watertight ? name : name + "_moller_trumbore";
+}
+
+// The reference answer with the same triangle test the structures use.
+Hit reference_hit(const naive::TriangleList& list, TriangleTest test, const Ray& ray) {
+  return test == TriangleTest::watertight ? list.intersect<WatertightTest>(ray) : list.intersect<MollerTrumboreTest>(ray);
+}
+bool reference_occluded(const naive::TriangleList& list, TriangleTest test, const Ray& ray) {
+  return test == TriangleTest::watertight ? list.occluded<WatertightTest>(ray) : list.occluded<MollerTrumboreTest>(ray);
 }
 
 TriangleMesh make_scene(const SceneCase& scene) {
@@ -32,8 +42,9 @@ TriangleMesh make_scene(const SceneCase& scene) {
 // to 1e-6 relative; where the two report different triangles (a tie at a shared
 // edge or coincident triangles), the reference's own test of the other
 // triangle must give that same distance.
-void expect_same_closest_hits(const TriangleMesh& mesh, const std::vector<Ray>& rays, const std::vector<Hit>& expected,
-                              const std::vector<Hit>& actual, const std::string& label) {
+void expect_same_closest_hits(const TriangleMesh& mesh, TriangleTest test, const std::vector<Ray>& rays,
+                              const std::vector<Hit>& expected, const std::vector<Hit>& actual,
+                              const std::string& label) {
   ASSERT_EQ(expected.size(), actual.size());
   std::size_t mismatches = 0;
   for (std::size_t i = 0; i < rays.size() && mismatches < 10; ++i) {
@@ -51,12 +62,11 @@ void expect_same_closest_hits(const TriangleMesh& mesh, const std::vector<Ray>& 
       ++mismatches;
     }
     if (want.prim != got.prim) {
-      const auto& tri = mesh.indices[got.prim];
-      const auto other = PrecomputedTriangle::from_vertices(mesh.positions[tri[0]], mesh.positions[tri[1]],
-                                                            mesh.positions[tri[2]]);
-      TriangleHit tie{};
-      const bool hits_other = intersect_triangle(other, rays[i].org, rays[i].dir, rays[i].tmin, rays[i].tmax, tie);
-      EXPECT_TRUE(hits_other && tie.t == got.t) << label << " ray " << i << ": prim " << got.prim << " vs reference "
+      naive::TriangleList other;
+      other.triangles = {mesh.vertices(got.prim)};
+      other.triangle_ids = {got.prim};
+      const Hit tie = reference_hit(other, test, rays[i]);
+      EXPECT_TRUE(tie.is_hit() && tie.t == got.t) << label << " ray " << i << ": prim " << got.prim << " vs reference "
                                                 << want.prim << " is not a tie";
     } else {
       EXPECT_EQ(want.u, got.u) << label << " ray " << i;
@@ -74,8 +84,13 @@ TEST_P(AgreesWithNaive, OnEveryRayKind) {
   auto generator_accel = test::build(mesh, "bvh-sah", 0);
 
   std::vector<std::unique_ptr<Accelerator>> accels;
-  for (const std::string& name : accelerator_names())
-    if (name != "naive") accels.push_back(test::build(mesh, name, 0));
+  for (const std::string& name : accelerator_names()) {
+    if (name == "naive") continue;
+    BuildOptions options;
+    options.accel = name;
+    options.triangle_test = scene.test;
+    accels.push_back(make_accelerator(mesh, options));
+  }
 
   gen::RayOptions ray_options;
   ray_options.width = 100;  // 100 x 100 = 10,000 rays of each kind
@@ -88,8 +103,8 @@ TEST_P(AgreesWithNaive, OnEveryRayKind) {
     std::vector<std::uint8_t> expected_occluded(rays.size());
     std::size_t reference_hits = 0;
     for (std::size_t i = 0; i < rays.size(); ++i) {
-      expected[i] = reference_structure.intersect(rays[i]);
-      expected_occluded[i] = reference_structure.occluded(rays[i]) ? 1 : 0;
+      expected[i] = reference_hit(reference_structure, scene.test, rays[i]);
+      expected_occluded[i] = reference_occluded(reference_structure, scene.test, rays[i]) ? 1 : 0;
       reference_hits += expected[i].is_hit();
       ASSERT_EQ(expected[i].is_hit(), expected_occluded[i] == 1);
     }
@@ -99,7 +114,8 @@ TEST_P(AgreesWithNaive, OnEveryRayKind) {
     }
     for (const auto& accel : accels) {
       const std::string label = accel->stats().accel + " " + gen::to_string(kind);
-      expect_same_closest_hits(mesh, rays, expected, test::trace_closest(*accel, rays), label);
+      EXPECT_EQ(accel->stats().triangle_test, to_string(scene.test));
+      expect_same_closest_hits(mesh, scene.test, rays, expected, test::trace_closest(*accel, rays), label);
       EXPECT_EQ(test::trace_any(*accel, rays), expected_occluded) << label;
     }
   }
@@ -108,7 +124,9 @@ TEST_P(AgreesWithNaive, OnEveryRayKind) {
 INSTANTIATE_TEST_SUITE_P(GeneratedScenes, AgreesWithNaive,
                          ::testing::Values(SceneCase{"uniform", 2000, 1}, SceneCase{"uniform", 5000, 2},
                                            SceneCase{"uniform", 1000, 3}, SceneCase{"clustered", 2000, 1},
-                                           SceneCase{"clustered", 5000, 2}, SceneCase{"clustered", 1000, 3}),
+                                           SceneCase{"clustered", 5000, 2}, SceneCase{"clustered", 1000, 3},
+                                           SceneCase{"uniform", 2000, 4, TriangleTest::moller_trumbore},
+                                           SceneCase{"clustered", 2000, 4, TriangleTest::moller_trumbore}),
                          [](const auto& test_info) { return case_name(test_info.param); });
 
 TEST(BatchQueries, ResultsAreIdenticalForEveryThreadCount) {

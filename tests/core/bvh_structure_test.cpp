@@ -133,7 +133,7 @@ TEST(AccelStats, CountsBytesAndConstants) {
   EXPECT_EQ(stats.bytes_per_node, 32u);
   EXPECT_EQ(stats.node_bytes, stats.nodes * 32);
   EXPECT_EQ(stats.index_bytes, 3000u * 4);
-  EXPECT_EQ(stats.triangle_bytes, 3000u * sizeof(PrecomputedTriangle));
+  EXPECT_EQ(stats.triangle_bytes, 3000u * sizeof(TriangleVertices));
   EXPECT_EQ(stats.total_bytes(), stats.node_bytes + stats.index_bytes + stats.triangle_bytes);
   EXPECT_FLOAT_EQ(stats.sah_traversal_cost, 2.0f);
   EXPECT_GT(stats.sah_cost, 0);

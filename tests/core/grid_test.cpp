@@ -107,8 +107,8 @@ TEST(UniformGrid, EveryCellListsExactlyTheTrianglesThatTouchIt) {
         std::vector<bool> listed(grid.triangles.size(), false);
         for (std::uint32_t r = grid.cell_offsets[cell]; r < grid.cell_offsets[cell + 1]; ++r) listed[grid.references[r]] = true;
         for (std::size_t i = 0; i < grid.triangles.size(); ++i) {
-          const PrecomputedTriangle& t = grid.triangles[i];
-          if (overlap_by_clipping(t.v0, t.v0 + t.edge1, t.v0 + t.edge2, lo, hi)) {
+          const TriangleVertices& t = grid.triangles[i];
+          if (overlap_by_clipping(t.v0, t.v1, t.v2, lo, hi)) {
             ++checked;
             // Every truly overlapping triangle is listed (listing a few extra
             // that only touch the enlarged cell is allowed).

@@ -15,21 +15,22 @@ namespace rtaccel::bvh {
 
 struct Bvh2 {
   std::vector<Bvh2Node> nodes;                // nodes[0] is the root; empty for an empty mesh
-  std::vector<PrecomputedTriangle> triangles;  // in leaf order
+  std::vector<TriangleVertices> triangles;  // in leaf order
   std::vector<std::uint32_t> triangle_ids;     // leaf order -> triangle index in the mesh
 
   // Closest hit (Hit{} on a miss). NaN rays and rays with tmin > tmax miss.
-  template <class Counters = NoTraversalCounters>
+  template <class Test = WatertightTest, class Counters = NoTraversalCounters>
   Hit intersect(const Ray& ray, Counters&& counters = {}) const {
     Hit hit;
     if (is_degenerate_ray(ray)) return hit;
+    const typename Test::RayData test_ray(ray);
     traverse<Query::closest>(
         nodes, ray,
         [&](std::uint32_t first, std::uint32_t count, float& tmax) {
           bool found = false;
           TriangleHit candidate;
           for (std::uint32_t i = first; i < first + count; ++i) {
-            if (intersect_triangle(triangles[i], ray.org, ray.dir, ray.tmin, tmax, candidate)) {
+            if (Test::intersect(triangles[i], test_ray, ray.tmin, tmax, candidate)) {
               tmax = candidate.t;
               hit = {candidate.t, triangle_ids[i], candidate.u, candidate.v};
               found = true;
@@ -42,15 +43,16 @@ struct Bvh2 {
   }
 
   // Any hit within [tmin, tmax]; stops at the first one found.
-  template <class Counters = NoTraversalCounters>
+  template <class Test = WatertightTest, class Counters = NoTraversalCounters>
   bool occluded(const Ray& ray, Counters&& counters = {}) const {
     if (is_degenerate_ray(ray)) return false;
+    const typename Test::RayData test_ray(ray);
     return traverse<Query::any>(
         nodes, ray,
         [&](std::uint32_t first, std::uint32_t count, float& tmax) {
           TriangleHit candidate;
           for (std::uint32_t i = first; i < first + count; ++i)
-            if (intersect_triangle(triangles[i], ray.org, ray.dir, ray.tmin, tmax, candidate)) return true;
+            if (Test::intersect(triangles[i], test_ray, ray.tmin, tmax, candidate)) return true;
           return false;
         },
         counters);

@@ -27,21 +27,22 @@ struct UniformGrid {
   // references[cell_offsets[cell] .. cell_offsets[cell + 1]), indices into triangles.
   std::vector<std::uint32_t> cell_offsets;
   std::vector<std::uint32_t> references;
-  std::vector<PrecomputedTriangle> triangles;  // the valid triangles, in mesh order
+  std::vector<TriangleVertices> triangles;  // the valid triangles, in mesh order
   std::vector<std::uint32_t> triangle_ids;     // -> triangle index in the mesh
 
   std::size_t cell_count() const {
     return std::size_t(cells_per_axis[0]) * std::size_t(cells_per_axis[1]) * std::size_t(cells_per_axis[2]);
   }
 
-  template <class Counters = NoTraversalCounters>
+  template <class Test = WatertightTest, class Counters = NoTraversalCounters>
   Hit intersect(const Ray& ray, Counters&& counters = {}) const {
     Hit hit;
+    const typename Test::RayData test_ray(ray);
     walk_cells(ray, counters, [&](std::uint32_t begin, std::uint32_t end, float& tmax) {
       TriangleHit candidate;
       for (std::uint32_t r = begin; r < end; ++r) {
         const std::uint32_t i = references[r];
-        if (intersect_triangle(triangles[i], ray.org, ray.dir, ray.tmin, tmax, candidate)) {
+        if (Test::intersect(triangles[i], test_ray, ray.tmin, tmax, candidate)) {
           tmax = candidate.t;
           hit = {candidate.t, triangle_ids[i], candidate.u, candidate.v};
         }
@@ -51,13 +52,14 @@ struct UniformGrid {
     return hit;
   }
 
-  template <class Counters = NoTraversalCounters>
+  template <class Test = WatertightTest, class Counters = NoTraversalCounters>
   bool occluded(const Ray& ray, Counters&& counters = {}) const {
     bool found = false;
+    const typename Test::RayData test_ray(ray);
     walk_cells(ray, counters, [&](std::uint32_t begin, std::uint32_t end, float& tmax) {
       TriangleHit candidate;
       for (std::uint32_t r = begin; r < end; ++r)
-        if (intersect_triangle(triangles[references[r]], ray.org, ray.dir, ray.tmin, tmax, candidate))
+        if (Test::intersect(triangles[references[r]], test_ray, ray.tmin, tmax, candidate))
           return found = true;
       return false;
     });

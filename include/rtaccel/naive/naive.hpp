@@ -12,20 +12,21 @@
 namespace rtaccel::naive {
 
 struct TriangleList {
-  std::vector<PrecomputedTriangle> triangles;  // the valid triangles, in mesh order
+  std::vector<TriangleVertices> triangles;  // the valid triangles, in mesh order
   std::vector<std::uint32_t> triangle_ids;     // position in this list -> triangle index in the mesh
 
   static TriangleList build(const TriangleMesh& mesh);
 
-  template <class Counters = bvh::NoTraversalCounters>
+  template <class Test = WatertightTest, class Counters = bvh::NoTraversalCounters>
   Hit intersect(const Ray& ray, Counters&& counters = {}) const {
     Hit hit;
     if (is_degenerate_ray(ray)) return hit;
+    const typename Test::RayData test_ray(ray);
     counters.test_triangles(static_cast<std::uint32_t>(triangles.size()));
     float tmax = ray.tmax;
     TriangleHit candidate;
     for (std::size_t i = 0; i < triangles.size(); ++i) {
-      if (intersect_triangle(triangles[i], ray.org, ray.dir, ray.tmin, tmax, candidate)) {
+      if (Test::intersect(triangles[i], test_ray, ray.tmin, tmax, candidate)) {
         tmax = candidate.t;
         hit = {candidate.t, triangle_ids[i], candidate.u, candidate.v};
       }
@@ -33,11 +34,13 @@ struct TriangleList {
     return hit;
   }
 
+  template <class Test = WatertightTest>
   bool occluded(const Ray& ray) const {
     if (is_degenerate_ray(ray)) return false;
+    const typename Test::RayData test_ray(ray);
     TriangleHit candidate;
-    for (const PrecomputedTriangle& triangle : triangles)
-      if (intersect_triangle(triangle, ray.org, ray.dir, ray.tmin, ray.tmax, candidate)) return true;
+    for (const TriangleVertices& triangle : triangles)
+      if (Test::intersect(triangle, test_ray, ray.tmin, ray.tmax, candidate)) return true;
     return false;
   }
 };

@@ -1,6 +1,7 @@
 // Options and helpers shared by the subcommands.
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <string>
 #include <thread>
 #include <utility>
@@ -55,6 +56,12 @@ void add_build_options(CLI::App& app, BuildOptions& options, bool with_accel) {
                    "Acceleration structure to build (see `rtaccel accels`)")
         ->capture_default_str();
   }
+  static const std::map<std::string, TriangleTest> kTriangleTests = {
+      {"watertight", TriangleTest::watertight}, {"moller-trumbore", TriangleTest::moller_trumbore}};
+  app.add_option("--triangle-test", options.triangle_test,
+                 "Ray-triangle test: watertight (Woop et al. 2013) or moller-trumbore")
+      ->transform(CLI::CheckedTransformer(kTriangleTests))
+      ->default_str("watertight");
   app.add_option("--threads", options.threads,
                  "Threads for building and tracing; 0 = all hardware threads")
       ->check(decimal_validator())

@@ -56,6 +56,7 @@ nlohmann::ordered_json to_json(const AccelStats& s) {
   j["sah_traversal_cost"] = short_double(s.sah_traversal_cost);
   j["sah_triangle_cost"] = short_double(s.sah_triangle_cost);
   j["build_ms"] = s.build_ms;
+  j["triangle_test"] = s.triangle_test;
   return j;
 }
 
@@ -108,6 +109,7 @@ void print_table(const InfoArgs& args, const TriangleMesh& mesh, const MeshValid
   print_row("SAH cost", format_double(s.sah_cost));
   print_row("SAH traversal cost", format_double(double(s.sah_traversal_cost)));
   print_row("SAH triangle cost", format_double(double(s.sah_triangle_cost)));
+  print_row("triangle test", s.triangle_test);
   print_row("build ms", format_double(s.build_ms));
   print_row("build ms (wall)", format_double(build_wall_ms));
 }

@@ -1,4 +1,4 @@
-// Pieces of the bench shared between its source files (not installed).
+// The machine and build a bench ran on, for bench.json (not installed).
 #pragma once
 
 #include <string>

@@ -1,0 +1,94 @@
+#include "bench/json_fields.hpp"
+
+#include <algorithm>
+#include <cstddef>
+
+#include "rtaccel/render/render.hpp"
+
+namespace rtaccel::bench {
+
+Json stats_json(const AccelStats& stats) {
+  Json json;
+  json["triangles"] = stats.triangles;
+  json["valid_triangles"] = stats.valid_triangles;
+  json["nodes"] = stats.nodes;
+  json["leaves"] = stats.leaves;
+  json["max_depth"] = stats.max_depth;
+  json["mean_leaf_triangles"] = stats.mean_leaf_triangles;
+  json["max_leaf_triangles"] = stats.max_leaf_triangles;
+  json["bytes_per_node"] = stats.bytes_per_node;
+  json["node_bytes"] = stats.node_bytes;
+  json["index_bytes"] = stats.index_bytes;
+  json["triangle_bytes"] = stats.triangle_bytes;
+  json["total_bytes"] = stats.total_bytes();
+  json["bytes_per_triangle"] = stats.bytes_per_triangle();
+  json["sah_cost"] = stats.sah_cost;
+  json["sah_traversal_cost"] = stats.sah_traversal_cost;
+  json["sah_triangle_cost"] = stats.sah_triangle_cost;
+  json["build_ms_reported"] = stats.build_ms;
+  if (stats.cells_per_axis[0] > 0) {
+    json["cells_per_axis"] = stats.cells_per_axis;
+    json["empty_cell_fraction"] = stats.empty_cell_fraction;
+    json["references_per_triangle"] = stats.references_per_triangle;
+  }
+  return json;
+}
+
+Json cost_json(const std::vector<RayCost>& costs) {
+  Json json;
+  double nodes = 0, triangles = 0, largest = 0;
+  for (const RayCost& cost : costs) {
+    nodes += cost.nodes_visited;
+    triangles += cost.triangles_tested;
+    largest = std::max(largest, render::ray_cost(cost));
+  }
+  const double n = costs.empty() ? 1.0 : double(costs.size());
+  json["rays"] = costs.size();
+  json["mean_nodes_visited"] = nodes / n;
+  json["mean_triangles_tested"] = triangles / n;
+  json["mean_cost"] = (nodes + triangles) / n;
+  json["p99_cost"] = render::cost_percentile(costs, 0.99);
+  json["max_cost"] = largest;
+  return json;
+}
+
+Json build_options_json(const BuildOptions& build) {
+  Json json;
+  json["max_leaf_size"] = build.max_leaf_size;
+  json["sah_max_leaf_size"] = build.sah_max_leaf_size;
+  json["max_depth"] = build.max_depth;
+  json["sah_bins"] = build.sah_bins;
+  json["sah_traversal_cost"] = build.sah_traversal_cost;
+  json["sah_triangle_cost"] = build.sah_triangle_cost;
+  json["grid_lambda"] = build.grid_lambda;
+  json["grid_max_cells"] = build.grid_max_cells;
+  return json;
+}
+
+Json config_json(const BenchConfig& effective, const std::vector<std::string>& accels, bool embree,
+                 const std::filesystem::path& mesh_dir, unsigned threads) {
+  Json cfg;
+  cfg["scenes"] = effective.scenes;
+  cfg["accels"] = accels;
+  if (embree) cfg["accels"].push_back("embree");
+  cfg["ray_kinds"] = Json::array();
+  for (gen::RayKind kind : effective.ray_kinds) cfg["ray_kinds"].push_back(gen::to_string(kind));
+  cfg["width"] = effective.width;
+  cfg["height"] = effective.height;
+  cfg["rays_per_kind"] = std::size_t(effective.width) * effective.height;
+  cfg["threads_requested"] = effective.threads;
+  cfg["threads"] = threads;
+  cfg["repeat"] = effective.repeat;
+  cfg["max_seconds_per_kind"] = effective.max_seconds_per_kind;
+  cfg["naive_sample"] = effective.naive_sample;
+  cfg["naive_max_tests"] = effective.naive_max_tests;
+  cfg["seed"] = effective.seed;
+  cfg["quick"] = effective.quick;
+  cfg["mesh_dir"] = mesh_dir.string();
+  cfg["embree_build_quality"] = effective.embree_quality;
+  cfg["embree_device_configs"] = effective.embree_both_isas ? Json({"default", "isa=avx2"}) : Json({"default"});
+  cfg["build_options"] = build_options_json(effective.build);
+  return cfg;
+}
+
+}  // namespace rtaccel::bench
