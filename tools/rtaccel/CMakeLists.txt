@@ -16,7 +16,7 @@ set_target_properties(rtaccel_io PROPERTIES EXPORT_NAME io)
 target_include_directories(rtaccel_io PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/tools>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(rtaccel_io PUBLIC rtaccel PRIVATE assimp::assimp)
+target_link_libraries(rtaccel_io PUBLIC rtaccel PRIVATE assimp::assimp nlohmann_json::nlohmann_json)
 rtaccel_set_warnings(rtaccel_io)
 
 add_subdirectory(render)
