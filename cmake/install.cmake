@@ -33,9 +33,11 @@ if(TARGET rtaccel_io)
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # io/detail/ holds headers internal to the library: not installed.
   install(DIRECTORY "${PROJECT_SOURCE_DIR}/tools/rtaccel/io/"
     DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rtaccel/io
-    FILES_MATCHING PATTERN "*.hpp")
+    FILES_MATCHING PATTERN "*.hpp"
+    PATTERN "detail" EXCLUDE)
   install(DIRECTORY "${PROJECT_SOURCE_DIR}/tools/rtaccel/gen/"
     DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rtaccel/gen
     FILES_MATCHING PATTERN "*.hpp")

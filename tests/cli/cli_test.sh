@@ -263,6 +263,9 @@ case_error_bad_build_options() {
   expect_error 2 --sah-triangle-cost info "$MESH" --sah-triangle-cost nan
   expect_error 2 --sah-traversal-cost info "$MESH" --sah-traversal-cost -1
   expect_error 2 --sah-traversal-cost info "$MESH" --sah-traversal-cost inf
+  expect_error 2 --triangle-test info "$MESH" --triangle-test exact
+  expect_error 2 --grid-lambda info "$MESH" --accel grid --grid-lambda 0
+  expect_error 2 --grid-max-cells info "$MESH" --accel grid --grid-max-cells 0
 }
 
 case_error_unwritable_output() {

@@ -6,6 +6,12 @@ find_package(nlohmann_json REQUIRED)
 # rtaccel::io so embedding programs can load meshes the way the CLI does.
 add_library(rtaccel_io
   io/mesh_import.cpp
+  io/ply_guard.cpp
+  io/off_guard.cpp
+  io/gltf_guard.cpp
+  io/obj_writer.cpp
+  io/text_scan.cpp
+  io/file_access.cpp
   io/ray_files.cpp
   gen/scene_generators.cpp
   gen/ray_generators.cpp

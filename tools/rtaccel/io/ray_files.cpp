@@ -6,16 +6,16 @@
 // size before allocating, then read the body straight into the vector.
 #include "rtaccel/io/ray_files.hpp"
 
+#include "rtaccel/io/detail/file_access.hpp"
+
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <cerrno>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <limits>
 #include <string>
-#include <system_error>
 #include <utility>
 
 namespace rtaccel::io {
@@ -37,13 +37,6 @@ constexpr FileKind kHits{"HITS", "hits", sizeof(Hit)};
 
 static_assert(sizeof(float) == 4 && std::numeric_limits<float>::is_iec559,
               "the record layout assumes IEEE-754 binary32 floats");
-
-// The system's explanation of the last failed call, or a fallback when errno
-// was not set (the iostreams do not promise to set it).
-std::string system_reason(int err, const char* fallback) {
-  if (err == 0) return fallback;
-  return std::generic_category().message(err);
-}
 
 std::uint32_t load_u32_le(const unsigned char* p) {
   return std::uint32_t{p[0]} | std::uint32_t{p[1]} << 8 | std::uint32_t{p[2]} << 16 |
@@ -89,30 +82,6 @@ std::string describe_magic(const unsigned char* m) {
     }
   }
   return out + "\"";
-}
-
-// Opens a file that must be an existing, readable regular file; returns its size.
-std::uint64_t open_for_reading(const fs::path& file, std::ifstream& in) {
-  std::error_code ec;
-  const fs::file_status status = fs::status(file, ec);
-  if (ec || !fs::exists(status)) {
-    if (ec && ec != std::errc::no_such_file_or_directory)
-      throw IoError(file, "cannot open for reading: " + ec.message());
-    throw IoError(file, "cannot open for reading: no such file");
-  }
-  if (fs::is_directory(status)) throw IoError(file, "cannot read: it is a directory, not a file");
-  if (!fs::is_regular_file(status)) throw IoError(file, "cannot read: not a regular file");
-
-  errno = 0;
-  in.open(file, std::ios::binary);
-  if (!in) throw IoError(file, "cannot open for reading: " + system_reason(errno, "open failed"));
-
-  // The size of the stream we actually opened (not a second look-up by name).
-  in.seekg(0, std::ios::end);
-  const std::streamoff end = in.tellg();
-  in.seekg(0, std::ios::beg);
-  if (!in || end < 0) throw IoError(file, "cannot determine the file size");
-  return static_cast<std::uint64_t>(end);
 }
 
 // Checks the header against the file size and returns the record count.
@@ -166,7 +135,7 @@ template <class Record>
 std::vector<Record> read_records(const fs::path& file, const FileKind& kind) {
   static_assert(sizeof(Record) % 4 == 0);
   std::ifstream in;
-  const std::uint64_t file_size = open_for_reading(file, in);
+  const std::uint64_t file_size = detail::open_regular_file(file, in);
   const std::uint64_t count = read_header(file, in, file_size, kind);
 
   // count * sizeof(Record) is now known to equal the bytes present in the file.
@@ -189,16 +158,7 @@ std::vector<Record> read_records(const fs::path& file, const FileKind& kind) {
 template <class Record>
 void write_records(const fs::path& file, std::span<const Record> records, const FileKind& kind) {
   static_assert(sizeof(Record) % 4 == 0);
-  errno = 0;
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out) {
-    const int err = errno;
-    std::error_code ec;
-    const fs::path parent = file.parent_path();
-    if (!parent.empty() && !fs::is_directory(parent, ec))
-      throw IoError(file, "cannot open for writing: directory " + parent.string() + " does not exist");
-    throw IoError(file, "cannot open for writing: " + system_reason(err, "open failed"));
-  }
+  std::ofstream out = detail::open_for_writing(file);
 
   std::array<unsigned char, kHeaderSize> header{};
   std::memcpy(header.data(), kind.magic, 4);
@@ -221,11 +181,7 @@ void write_records(const fs::path& file, std::span<const Record> records, const 
     }
   }
 
-  errno = 0;
-  out.flush();
-  if (!out) throw IoError(file, "write failed: " + system_reason(errno, "stream error"));
-  out.close();
-  if (!out) throw IoError(file, "write failed when closing: " + system_reason(errno, "stream error"));
+  detail::finish_writing(file, out);
 }
 
 }  // namespace
