@@ -22,8 +22,9 @@ namespace rtaccel {
 struct BuildOptions {
   std::string accel = "bvh-sah";  // see accelerator_names()
   unsigned threads = 0;           // 0: all hardware threads
-  // Every structure runs either test; watertight is the default (its cost is
-  // measured in docs/bench.md) because a ray through a shared edge must not leak.
+  // Every structure runs either test; watertight is the default because a ray
+  // through a shared edge must not leak, and its cost is within noise (see
+  // "What the triangle test costs" in docs/bench.md).
   TriangleTest triangle_test = TriangleTest::watertight;
 
   // BVH builders.
