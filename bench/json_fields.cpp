@@ -9,6 +9,7 @@ namespace rtaccel::bench {
 
 Json stats_json(const AccelStats& stats) {
   Json json;
+  json["accel"] = stats.accel;
   json["triangles"] = stats.triangles;
   json["valid_triangles"] = stats.valid_triangles;
   json["nodes"] = stats.nodes;
@@ -25,7 +26,8 @@ Json stats_json(const AccelStats& stats) {
   json["sah_cost"] = stats.sah_cost;
   json["sah_traversal_cost"] = stats.sah_traversal_cost;
   json["sah_triangle_cost"] = stats.sah_triangle_cost;
-  json["build_ms_reported"] = stats.build_ms;
+  json["build_ms"] = stats.build_ms;
+  json["triangle_test"] = stats.triangle_test;
   if (stats.cells_per_axis[0] > 0) {
     json["cells_per_axis"] = stats.cells_per_axis;
     json["empty_cell_fraction"] = stats.empty_cell_fraction;

@@ -10,7 +10,8 @@
 
 namespace rtaccel::bench {
 
-// An entry's "stats" (the grid's cell figures only for the grid).
+// AccelStats as JSON (the grid's cell figures only for the grid): an entry's
+// "stats" in bench.json and `rtaccel info --json`'s "stats".
 Json stats_json(const AccelStats& stats);
 
 // A ray kind's "cost": mean nodes visited and triangles tested per ray, and

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench/json_fields.hpp"
 #include "commands.hpp"
 #include "rtaccel/gen/scene_generators.hpp"
 
@@ -36,29 +37,6 @@ nlohmann::ordered_json to_json(Vec3f v) {
   return nlohmann::ordered_json::array({short_double(v.x), short_double(v.y), short_double(v.z)});
 }
 
-nlohmann::ordered_json to_json(const AccelStats& s) {
-  nlohmann::ordered_json j;
-  j["accel"] = s.accel;
-  j["triangles"] = s.triangles;
-  j["valid_triangles"] = s.valid_triangles;
-  j["nodes"] = s.nodes;
-  j["leaves"] = s.leaves;
-  j["max_depth"] = s.max_depth;
-  j["mean_leaf_triangles"] = s.mean_leaf_triangles;
-  j["max_leaf_triangles"] = s.max_leaf_triangles;
-  j["node_bytes"] = s.node_bytes;
-  j["index_bytes"] = s.index_bytes;
-  j["triangle_bytes"] = s.triangle_bytes;
-  j["total_bytes"] = s.total_bytes();
-  j["bytes_per_node"] = s.bytes_per_node;
-  j["bytes_per_triangle"] = s.bytes_per_triangle();
-  j["sah_cost"] = s.sah_cost;
-  j["sah_traversal_cost"] = short_double(s.sah_traversal_cost);
-  j["sah_triangle_cost"] = short_double(s.sah_triangle_cost);
-  j["build_ms"] = s.build_ms;
-  j["triangle_test"] = s.triangle_test;
-  return j;
-}
 
 std::string format_vec(Vec3f v) {
   char text[96];
@@ -109,6 +87,12 @@ void print_table(const InfoArgs& args, const TriangleMesh& mesh, const MeshValid
   print_row("SAH cost", format_double(s.sah_cost));
   print_row("SAH traversal cost", format_double(double(s.sah_traversal_cost)));
   print_row("SAH triangle cost", format_double(double(s.sah_triangle_cost)));
+  if (s.cells_per_axis[0] > 0) {
+    print_row("cells per axis", std::to_string(s.cells_per_axis[0]) + " x " + std::to_string(s.cells_per_axis[1]) +
+                                    " x " + std::to_string(s.cells_per_axis[2]));
+    print_row("empty cell fraction", format_double(s.empty_cell_fraction));
+    print_row("references per triangle", format_double(s.references_per_triangle));
+  }
   print_row("triangle test", s.triangle_test);
   print_row("build ms", format_double(s.build_ms));
   print_row("build ms (wall)", format_double(build_wall_ms));
@@ -145,7 +129,7 @@ int run_info(const InfoArgs& args) {
   }
   j["threads"] = resolved_threads(args.build.threads);
   j["build_ms_wall"] = build_wall_ms;
-  j["stats"] = to_json(stats);
+  j["stats"] = bench::stats_json(stats);
   std::cout << j.dump() << '\n';
   return kExitOk;
 }
