@@ -10,6 +10,7 @@ add_executable(rtaccel_core_tests
   core/bvh_structure_test.cpp
   core/grid_test.cpp
   core/leak_test.cpp
+  core/precision_test.cpp
 )
 target_link_libraries(rtaccel_core_tests PRIVATE rtaccel rtaccel_io GTest::gtest_main)
 rtaccel_set_warnings(rtaccel_core_tests)

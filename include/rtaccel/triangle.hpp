@@ -29,6 +29,15 @@ struct TriangleHit {
   float t, u, v;  // u, v: barycentric weights of v1 and v2
 };
 
+// The one answer every structure gives: the closest hit, and among hits at
+// exactly the same distance (a ray through an edge two triangles share) the
+// lowest triangle index. So the result never depends on a structure's
+// traversal order, its build or the thread count. `t` has already passed the
+// test against `closest_t` (t <= closest_t).
+inline bool is_preferred_hit(float t, std::uint32_t triangle, float closest_t, std::uint32_t closest_triangle) {
+  return t < closest_t || triangle < closest_triangle;
+}
+
 enum class TriangleTest { watertight, moller_trumbore };
 const char* to_string(TriangleTest test);
 

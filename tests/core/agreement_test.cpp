@@ -38,39 +38,20 @@ TriangleMesh make_scene(const SceneCase& scene) {
                                  : gen::clustered_triangles(scene.triangles, scene.seed);
 }
 
-// Compares a structure's closest hits with the reference. Distances must agree
-// to 1e-6 relative; where the two report different triangles (a tie at a shared
-// edge or coincident triangles), the reference's own test of the other
-// triangle must give that same distance.
-void expect_same_closest_hits(const TriangleMesh& mesh, TriangleTest test, const std::vector<Ray>& rays,
-                              const std::vector<Hit>& expected, const std::vector<Hit>& actual,
+// Compares a structure's closest hits with the reference. Every structure
+// gives the same answer (closest distance, and the lowest triangle index
+// among exact ties; see is_preferred_hit), so hits must match exactly.
+void expect_same_closest_hits(const std::vector<Hit>& expected, const std::vector<Hit>& actual,
                               const std::string& label) {
   ASSERT_EQ(expected.size(), actual.size());
   std::size_t mismatches = 0;
-  for (std::size_t i = 0; i < rays.size() && mismatches < 10; ++i) {
+  for (std::size_t i = 0; i < expected.size() && mismatches < 10; ++i) {
     const Hit& want = expected[i];
     const Hit& got = actual[i];
-    if (want.is_hit() != got.is_hit()) {
-      ADD_FAILURE() << label << " ray " << i << ": reference " << (want.is_hit() ? "hits" : "misses") << ", got "
-                    << (got.is_hit() ? "a hit" : "a miss");
+    if (want.prim != got.prim || want.t != got.t || want.u != got.u || want.v != got.v) {
+      ADD_FAILURE() << label << " ray " << i << ": prim " << got.prim << " t " << got.t << " vs reference prim "
+                    << want.prim << " t " << want.t;
       ++mismatches;
-      continue;
-    }
-    if (!want.is_hit()) continue;
-    if (std::abs(want.t - got.t) > 1e-6f * std::abs(want.t)) {
-      ADD_FAILURE() << label << " ray " << i << ": t " << got.t << " vs reference " << want.t;
-      ++mismatches;
-    }
-    if (want.prim != got.prim) {
-      naive::TriangleList other;
-      other.triangles = {mesh.vertices(got.prim)};
-      other.triangle_ids = {got.prim};
-      const Hit tie = reference_hit(other, test, rays[i]);
-      EXPECT_TRUE(tie.is_hit() && tie.t == got.t) << label << " ray " << i << ": prim " << got.prim << " vs reference "
-                                                << want.prim << " is not a tie";
-    } else {
-      EXPECT_EQ(want.u, got.u) << label << " ray " << i;
-      EXPECT_EQ(want.v, got.v) << label << " ray " << i;
     }
   }
 }
@@ -115,7 +96,7 @@ TEST_P(AgreesWithNaive, OnEveryRayKind) {
     for (const auto& accel : accels) {
       const std::string label = accel->stats().accel + " " + gen::to_string(kind);
       EXPECT_EQ(accel->stats().triangle_test, to_string(scene.test));
-      expect_same_closest_hits(mesh, scene.test, rays, expected, test::trace_closest(*accel, rays), label);
+      expect_same_closest_hits(expected, test::trace_closest(*accel, rays), label);
       EXPECT_EQ(test::trace_any(*accel, rays), expected_occluded) << label;
     }
   }

@@ -30,7 +30,8 @@ struct Bvh2 {
           bool found = false;
           TriangleHit candidate;
           for (std::uint32_t i = first; i < first + count; ++i) {
-            if (Test::intersect(triangles[i], test_ray, ray.tmin, tmax, candidate)) {
+            if (Test::intersect(triangles[i], test_ray, ray.tmin, tmax, candidate) &&
+              is_preferred_hit(candidate.t, triangle_ids[i], tmax, hit.prim)) {
               tmax = candidate.t;
               hit = {candidate.t, triangle_ids[i], candidate.u, candidate.v};
               found = true;

@@ -42,7 +42,8 @@ struct UniformGrid {
       TriangleHit candidate;
       for (std::uint32_t r = begin; r < end; ++r) {
         const std::uint32_t i = references[r];
-        if (Test::intersect(triangles[i], test_ray, ray.tmin, tmax, candidate)) {
+        if (Test::intersect(triangles[i], test_ray, ray.tmin, tmax, candidate) &&
+              is_preferred_hit(candidate.t, triangle_ids[i], tmax, hit.prim)) {
           tmax = candidate.t;
           hit = {candidate.t, triangle_ids[i], candidate.u, candidate.v};
         }

@@ -26,7 +26,8 @@ struct TriangleList {
     float tmax = ray.tmax;
     TriangleHit candidate;
     for (std::size_t i = 0; i < triangles.size(); ++i) {
-      if (Test::intersect(triangles[i], test_ray, ray.tmin, tmax, candidate)) {
+      if (Test::intersect(triangles[i], test_ray, ray.tmin, tmax, candidate) &&
+              is_preferred_hit(candidate.t, triangle_ids[i], tmax, hit.prim)) {
         tmax = candidate.t;
         hit = {candidate.t, triangle_ids[i], candidate.u, candidate.v};
       }
