@@ -242,12 +242,7 @@ TEST_P(HandBuilt, CountingVariantGivesTheSameHitsAndPlausibleCosts) {
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryAccelerator, HandBuilt, ::testing::ValuesIn(accelerator_names()),
-                         [](const auto& test_info) {
-                           std::string name = test_info.param;
-                           for (char& c : name)
-                             if (c == '-') c = '_';
-                           return name;
-                         });
+                         test::accel_param_name);
 
 TEST(MakeAccelerator, RejectsUnknownNamesAndBadOptions) {
   TriangleMesh mesh = test::make_cube(0, 1);

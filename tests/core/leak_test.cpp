@@ -164,12 +164,7 @@ TEST_P(LeakTest, ClosedMeshesNeverLeak) {
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryAccelerator, LeakTest, ::testing::ValuesIn(accelerator_names()),
-                         [](const auto& test_info) {
-                           std::string name = test_info.param;
-                           for (char& c : name)
-                             if (c == '-') c = '_';
-                           return name;
-                         });
+                         test::accel_param_name);
 
 }  // namespace
 }  // namespace rtaccel

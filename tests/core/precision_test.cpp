@@ -122,12 +122,7 @@ TEST_P(FarAndOddScales, HitTrianglesMatchADoubleReference) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Structures, FarAndOddScales, ::testing::Values("bvh-sah", "grid"),
-                         [](const auto& test_info) {
-                           std::string name = test_info.param;
-                           for (char& c : name)
-                             if (c == '-') c = '_';
-                           return name;
-                         });
+                         test::accel_param_name);
 
 }  // namespace
 }  // namespace rtaccel

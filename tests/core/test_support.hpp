@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "rtaccel/accelerator.hpp"
 
 namespace rtaccel::test {
@@ -55,6 +57,14 @@ inline TriangleMesh make_cube(float lo, float hi) {
     mesh.indices.push_back({face[0], face[2], face[3]});
   }
   return mesh;
+}
+
+// A gtest parameter name for an accelerator: "bvh-sah" becomes "bvh_sah".
+inline std::string accel_param_name(const ::testing::TestParamInfo<std::string>& test_info) {
+  std::string name = test_info.param;
+  for (char& c : name)
+    if (c == '-') c = '_';
+  return name;
 }
 
 }  // namespace rtaccel::test
