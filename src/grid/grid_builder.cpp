@@ -112,7 +112,15 @@ UniformGrid build_uniform_grid(const TriangleMesh& mesh, const BuildOptions& opt
   naive::TriangleList valid = naive::TriangleList::build(mesh);
   grid.triangles = std::move(valid.triangles);
   grid.triangle_ids = std::move(valid.triangle_ids);
-  grid.bounds = padded_bounds(mesh.bounds());
+  // Bounds of the valid triangles, from the list just gathered (mesh.bounds()
+  // would validate the mesh a second time).
+  Aabb triangle_bounds;
+  for (const TriangleVertices& tri : grid.triangles) {
+    triangle_bounds.extend(tri.v0);
+    triangle_bounds.extend(tri.v1);
+    triangle_bounds.extend(tri.v2);
+  }
+  grid.bounds = padded_bounds(triangle_bounds);
   const std::size_t triangle_count = grid.triangles.size();
   if (triangle_count == 0) {
     grid.cells_per_axis = {1, 1, 1};

@@ -89,16 +89,22 @@ bool read_single_line(const std::string& file, std::string& line) {
   return line.find('\n') == std::string::npos;
 }
 
-int trace_json(const std::string& file, std::uint64_t rays, const std::string& query,
-               std::size_t repeat) {
+// Reads a file that must hold exactly one line of JSON; 0 on success.
+int parse_json_line(const std::string& file, nlohmann::json& j) {
   std::string line;
   if (!read_single_line(file, line)) return fail(file + ": not exactly one line");
-  nlohmann::json j;
   try {
     j = nlohmann::json::parse(line);
   } catch (const std::exception& e) {
     return fail(file + ": not JSON: " + e.what());
   }
+  return 0;
+}
+
+int trace_json(const std::string& file, std::uint64_t rays, const std::string& query,
+               std::size_t repeat) {
+  nlohmann::json j;
+  if (const int failed = parse_json_line(file, j)) return failed;
   for (const char* key : {"accel", "mesh", "triangles", "rays", "query", "threads", "build_ms",
                           "trace_ms_median", "trace_ms", "mrays_per_s", "hits"}) {
     if (!j.contains(key)) return fail(file + ": no key " + key);
@@ -122,14 +128,8 @@ int trace_json(const std::string& file, std::uint64_t rays, const std::string& q
 }
 
 int info_json(const std::string& file, std::uint64_t triangles) {
-  std::string line;
-  if (!read_single_line(file, line)) return fail(file + ": not exactly one line");
   nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(line);
-  } catch (const std::exception& e) {
-    return fail(file + ": not JSON: " + e.what());
-  }
+  if (const int failed = parse_json_line(file, j)) return failed;
   if (j["triangles"] != triangles) return fail("triangles is " + j["triangles"].dump());
   if (j["vertices"] != 3 * triangles) return fail("vertices is " + j["vertices"].dump());
   if (j["valid_triangles"] != triangles) return fail("valid_triangles");
