@@ -6,10 +6,13 @@
 #   make build           deps, Release build in build/
 #   make test            make build, then the whole ctest suite
 #   make test-sanitize   the suite again under ASan + UBSan, in build-asan/
+#   make test-tsan       the concurrent-tracing tests under ThreadSanitizer, in build-tsan/
+#   make fuzz            each libFuzzer target for FUZZ_SECONDS (clang), in build-fuzz/
 #   make install PREFIX=/opt/rtaccel
 #   make clean           remove the build folders and out/ (distclean: cache/ too)
 #
-# Variables: BUILD_DIR, ASAN_BUILD_DIR, JOBS, PREFIX, CMAKE_ARGS, OUT_DIR, MESH_DIR.
+# Variables: BUILD_DIR, ASAN_BUILD_DIR, JOBS, PREFIX, CMAKE_ARGS, OUT_DIR, MESH_DIR,
+# FUZZ_SECONDS.
 
 BUILD_DIR      ?= build
 ASAN_BUILD_DIR ?= build-asan
@@ -21,6 +24,7 @@ CMAKE          ?= cmake
 CTEST          ?= ctest
 GENERATOR      ?= Ninja
 CMAKE_ARGS     ?=
+FUZZ_SECONDS   ?= 60
 
 # The sanitizer build: RelWithDebInfo at -O1 without -DNDEBUG, so it is quick
 # enough for the whole suite and still checks assertions.
@@ -34,12 +38,13 @@ SANITIZER_ENV = ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:print_stacktrace=1 \
 CTEST_ARGS = --output-on-failure --no-tests=error -j$(JOBS)
 
 .PHONY: all deps configure build test configure-sanitize build-sanitize test-sanitize \
-        meshes demo demo-trace build-cli install clean distclean help
+        meshes demo demo-trace build-cli install clean distclean help \
+        test-tsan fuzz
 
 all: build
 
 help:
-	@sed -n '3,12s/^# \{0,1\}//p' Makefile
+	@sed -n '3,15s/^# \{0,1\}//p' Makefile
 
 deps:
 	@bash scripts/install-deps.sh
@@ -62,6 +67,12 @@ build-sanitize: configure-sanitize
 test-sanitize: build-sanitize
 	$(SANITIZER_ENV) $(CTEST) --test-dir $(ASAN_BUILD_DIR) $(CTEST_ARGS)
 
+test-tsan: deps
+	JOBS=$(JOBS) bash scripts/test-tsan.sh
+
+fuzz: deps
+	JOBS=$(JOBS) FUZZ_SECONDS=$(FUZZ_SECONDS) bash scripts/fuzz.sh
+
 # Never fails: without network the demo runs on generated scenes only.
 meshes:
 	-@bash scripts/fetch-meshes.sh $(MESH_DIR)
@@ -81,7 +92,7 @@ install: build
 	$(CMAKE) --install $(BUILD_DIR) --prefix $(PREFIX)
 
 clean:
-	rm -rf $(BUILD_DIR) $(ASAN_BUILD_DIR) $(OUT_DIR)
+	rm -rf $(BUILD_DIR) $(ASAN_BUILD_DIR) build-tsan build-fuzz $(OUT_DIR)
 
 distclean: clean
 	rm -rf cache

@@ -5,7 +5,8 @@
 #   scripts/install-deps.sh            required + optional packages
 #   RTACCEL_SKIP_OPTIONAL=1 scripts/install-deps.sh   required only
 #
-# Optional packages (clang and its runtime, for the fuzz targets) never make
+# Optional packages (clang and its runtime, for the fuzz targets; Embree's
+# embree_verify and tutorials, for the compat library's checks) never make
 # the script fail: a failure to install them is reported and ignored.
 set -euo pipefail
 
@@ -14,7 +15,7 @@ required=(
   libassimp-dev libtbb-dev libcli11-dev nlohmann-json3-dev libstb-dev
   libgtest-dev libbenchmark-dev libembree-dev
 )
-optional=(clang libclang-rt-14-dev)
+optional=(clang libclang-rt-14-dev embree-tools)
 
 is_installed() {
   [[ "$(dpkg-query -W -f='${db:Status-Status}' "$1" 2>/dev/null)" == installed ]]
@@ -60,5 +61,5 @@ if (( ${#missing_required[@]} > 0 )); then
 fi
 if (( ${#missing_optional[@]} > 0 )); then
   apt_get install "${missing_optional[@]}" ||
-    echo "install-deps: optional packages not installed (${missing_optional[*]}); fuzzing will be unavailable" >&2
+    echo "install-deps: optional packages not installed (${missing_optional[*]}); fuzzing or the Embree compat checks will be unavailable" >&2
 fi
