@@ -11,10 +11,27 @@ add_executable(rtaccel_core_tests
   core/grid_test.cpp
   core/leak_test.cpp
   core/precision_test.cpp
+  core/degenerate_input_test.cpp
 )
 target_link_libraries(rtaccel_core_tests PRIVATE rtaccel rtaccel_io GTest::gtest_main)
+# The real closed meshes of the leak test (scripts/fetch-meshes.sh); found
+# from the source tree, not the working directory. Skipped where absent.
+target_compile_definitions(rtaccel_core_tests PRIVATE
+  RTACCEL_TEST_MESH_DIR="${PROJECT_SOURCE_DIR}/cache/meshes")
+# Under a sanitizer the degenerate-input cases use smaller pile sizes (never
+# the million-at-one-point case, which must stay a million).
+if(RTACCEL_SANITIZE)
+  target_compile_definitions(rtaccel_core_tests PRIVATE RTACCEL_TEST_UNDER_SANITIZER=1)
+endif()
 rtaccel_set_warnings(rtaccel_core_tests)
 gtest_discover_tests(rtaccel_core_tests DISCOVERY_TIMEOUT 60)
+
+# Concurrent tracing, in its own small executable so that the ThreadSanitizer
+# build (scripts/test-tsan.sh) compiles only this. It runs in every suite.
+add_executable(rtaccel_concurrency_tests core/concurrency_test.cpp)
+target_link_libraries(rtaccel_concurrency_tests PRIVATE rtaccel rtaccel_io GTest::gtest_main)
+rtaccel_set_warnings(rtaccel_concurrency_tests)
+gtest_discover_tests(rtaccel_concurrency_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(io)
 add_subdirectory(gen)

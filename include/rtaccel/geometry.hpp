@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
 #include <limits>
 
 namespace rtaccel {
@@ -100,10 +101,53 @@ static_assert(sizeof(Hit) == 16);
 static_assert(offsetof(Hit, t) == 0 && offsetof(Hit, prim) == 4);
 static_assert(offsetof(Hit, u) == 8 && offsetof(Hit, v) == 12);
 
-// A ray that can never hit anything: a NaN anywhere, or an empty t-interval.
+// A ray that can never hit anything: a NaN anywhere, an infinite origin or
+// direction component (org + t * dir is then infinite or NaN for every t),
+// or an empty t-interval.
 inline bool is_degenerate_ray(const Ray& ray) {
-  return has_nan(ray.org) || has_nan(ray.dir) || std::isnan(ray.tmin) || std::isnan(ray.tmax) ||
+  return !is_finite(ray.org) || !is_finite(ray.dir) || std::isnan(ray.tmin) || std::isnan(ray.tmax) ||
          !(ray.tmin <= ray.tmax);
 }
+
+// The ray every structure actually traces, so that all of them (naive
+// included) answer the same query. Directions the float tests cannot handle
+// are rewritten once per ray; an ordinary ray passes through unchanged:
+// - A direction component below FLT_MIN in magnitude (a denormal) becomes
+//   zero: its reciprocal, which the slab test needs, overflows, so no box
+//   distance along that axis would be right.
+// - A direction whose largest component exceeds 2^32 is scaled by a power of
+//   two s into [1, 2); distances scale by 1/s, exactly, and a hit distance is
+//   mapped back with to_caller_t. Without it, 1/dir of a huge direction is
+//   denormal and loses the precision the slab test needs. (Tiny directions
+//   are left alone: scaling them up would scale tmin and tmax down, into
+//   underflow, and change which hits lie inside [tmin, tmax].)
+// - tmax is capped at FLT_MAX: a hit distance that overflowed to infinity is
+//   no hit.
+struct TraceableRay {
+  Ray ray;
+  float t_scale = 1.0f;  // caller's t = traced t * t_scale
+
+  explicit TraceableRay(const Ray& input) : ray(input) {
+    ray.tmax = std::min(ray.tmax, std::numeric_limits<float>::max());  // NaN stays NaN
+    constexpr float kMinNormal = std::numeric_limits<float>::min();
+    Vec3f& dir = ray.dir;
+    float largest = 0.0f;
+    for (float* component : {&dir.x, &dir.y, &dir.z}) {
+      if (std::fabs(*component) < kMinNormal) *component = std::copysign(0.0f, *component);
+      largest = std::max(largest, std::fabs(*component));
+    }
+    if (!(largest > 0x1p32f) || !std::isfinite(largest)) return;
+    int exponent = 0;
+    std::frexp(largest, &exponent);  // largest = m * 2^exponent, m in [0.5, 1)
+    const float to_unit = std::ldexp(1.0f, 1 - exponent);
+    t_scale = to_unit;
+    dir = Vec3f(dir.x * to_unit, dir.y * to_unit, dir.z * to_unit);
+    for (float* component : {&dir.x, &dir.y, &dir.z})
+      if (std::fabs(*component) < kMinNormal) *component = std::copysign(0.0f, *component);
+    ray.tmin /= to_unit;
+    ray.tmax = std::min(ray.tmax / to_unit, std::numeric_limits<float>::max());
+  }
+  float to_caller_t(float t) const { return t * t_scale; }
+};
 
 }  // namespace rtaccel

@@ -2,6 +2,7 @@
 // "Robust BVH ray traversal".
 #pragma once
 
+#include <cmath>
 #include <limits>
 
 #include "rtaccel/geometry.hpp"
@@ -28,10 +29,13 @@ struct BoxTestRay {
         far_z(2 + ((near_z - 2) ^ 3)) {}
 };
 
-// Ize 2013: scaling the far distance by 1 + 2*gamma(3), with
+// Ize 2013: enlarging the far distance by 2*gamma(3) of its magnitude, with
 // gamma(n) = n*eps / (1 - n*eps) and eps = 2^-24, makes the float slab test
 // conservative: no box that the exact ray crosses is missed through rounding.
-inline constexpr float kRobustFarScale = 1.0f + 2.0f * (3.0f * 0x1p-24f / (1.0f - 3.0f * 0x1p-24f));
+// The paper multiplies by 1 + 2*gamma(3), which assumes a far distance >= 0;
+// with tmin < 0 a box behind the origin has a negative one, which that product
+// would shrink (found by fuzz_build_trace), so the margin uses |far|.
+inline constexpr float kRobustFarMargin = 2.0f * (3.0f * 0x1p-24f / (1.0f - 3.0f * 0x1p-24f));
 
 // Accumulate a slab distance into the running entry/exit distance. A NaN
 // candidate arises only as 0 * inf, when the origin lies exactly on a slab
@@ -47,13 +51,15 @@ inline bool intersect_box(const float* bounds, const BoxTestRay& ray, float tmin
   const float near_x = (bounds[ray.near_x] - ray.org.x) * ray.inv_dir.x;
   const float near_y = (bounds[ray.near_y] - ray.org.y) * ray.inv_dir.y;
   const float near_z = (bounds[ray.near_z] - ray.org.z) * ray.inv_dir.z;
-  const float far_x = (bounds[ray.far_x] - ray.org.x) * ray.inv_dir.x * kRobustFarScale;
-  const float far_y = (bounds[ray.far_y] - ray.org.y) * ray.inv_dir.y * kRobustFarScale;
-  const float far_z = (bounds[ray.far_z] - ray.org.z) * ray.inv_dir.z * kRobustFarScale;
+  const float far_x = (bounds[ray.far_x] - ray.org.x) * ray.inv_dir.x;
+  const float far_y = (bounds[ray.far_y] - ray.org.y) * ray.inv_dir.y;
+  const float far_z = (bounds[ray.far_z] - ray.org.z) * ray.inv_dir.z;
   const float t_entry = entry_max(entry_max(entry_max(tmin, near_x), near_y), near_z);
+  // Widening the smallest far distance widens each of them: x + |x| * m is
+  // increasing. An exit of -inf (a slab the ray never reaches) gives NaN: a miss.
   const float t_exit = exit_min(exit_min(exit_min(tmax, far_x), far_y), far_z);
   entry = t_entry;
-  return t_entry <= t_exit;
+  return t_entry <= t_exit + std::fabs(t_exit) * kRobustFarMargin;
 }
 
 inline bool intersect_box(Vec3f box_min, Vec3f box_max, const BoxTestRay& ray, float tmin, float tmax, float& entry) {

@@ -10,6 +10,7 @@
 //    edge can miss both triangles by rounding.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <utility>
@@ -44,20 +45,29 @@ const char* to_string(TriangleTest test);
 struct MollerTrumboreTest {
   struct RayData {
     Vec3f org, dir;
-    explicit RayData(const Ray& ray) : org(ray.org), dir(ray.dir) {}
+    float dir_size;  // largest |dir| component
+    explicit RayData(const Ray& ray)
+        : org(ray.org), dir(ray.dir), dir_size(std::max({std::fabs(dir.x), std::fabs(dir.y), std::fabs(dir.z)})) {}
   };
 
-  // There is no determinant epsilon: only an exactly parallel ray (det == 0)
-  // is rejected, so the test does not depend on the scene's scale. Every
-  // comparison is written so that a NaN (from a denormal determinant)
-  // rejects the hit instead of accepting it.
+  // The determinant test is relative, so the test does not depend on the
+  // scene's scale: a ray within about 2^-20 radians of the triangle's plane
+  // is treated as parallel. There det is mostly rounding error, and 1/det
+  // scatters u, v and t anywhere along the ray (fuzz_build_trace found a
+  // "hit" at the ray origin, 16 units from a triangle whose edge the ray ran
+  // along). Every comparison is written so that a NaN rejects the hit instead
+  // of accepting it, and a determinant without a usable reciprocal (denormal,
+  // or overflowed for coordinates near FLT_MAX) rejects it too.
   static bool intersect(const TriangleVertices& tri, const RayData& ray, float tmin, float tmax, TriangleHit& hit) {
     const Vec3f edge1 = tri.v1 - tri.v0;
     const Vec3f edge2 = tri.v2 - tri.v0;
     const Vec3f pvec = cross(ray.dir, edge2);
     const float det = dot(edge1, pvec);
-    if (det == 0.0f) return false;
+    const float det_size = ray.dir_size * std::max({std::fabs(edge1.x), std::fabs(edge1.y), std::fabs(edge1.z)}) *
+                           std::max({std::fabs(edge2.x), std::fabs(edge2.y), std::fabs(edge2.z)});
+    if (!(std::fabs(det) > det_size * kParallelBelow)) return false;
     const float inv_det = 1.0f / det;
+    if (!(std::fabs(inv_det) < std::numeric_limits<float>::infinity() && inv_det != 0.0f)) return false;
     const Vec3f tvec = ray.org - tri.v0;
     const float u = dot(tvec, pvec) * inv_det;
     if (!(u >= 0.0f && u <= 1.0f)) return false;
@@ -69,6 +79,9 @@ struct MollerTrumboreTest {
     hit = {t, u, v};
     return true;
   }
+
+ private:
+  static constexpr float kParallelBelow = 0x1p-20f;
 };
 
 struct WatertightTest {
@@ -98,26 +111,54 @@ struct WatertightTest {
     const float ax = a[ray.kx] - ray.shear_x * a[ray.kz], ay = a[ray.ky] - ray.shear_y * a[ray.kz];
     const float bx = b[ray.kx] - ray.shear_x * b[ray.kz], by = b[ray.ky] - ray.shear_y * b[ray.kz];
     const float cx = c[ray.kx] - ray.shear_x * c[ray.kz], cy = c[ray.ky] - ray.shear_y * c[ray.kz];
-    float u = cx * by - cy * bx;  // weight of v0
-    float v = ax * cy - ay * cx;  // weight of v1
-    float w = bx * ay - by * ax;  // weight of v2
-    // An edge function of exactly zero is decided in double, where the
-    // products are exact: the ray then lies on the edge in exact arithmetic
-    // too, and both neighbours agree on it (the paper's fallback).
-    if (u == 0.0f || v == 0.0f || w == 0.0f) {
-      u = float(double(cx) * double(by) - double(cy) * double(bx));
-      v = float(double(ax) * double(cy) - double(ay) * double(cx));
-      w = float(double(bx) * double(ay) - double(by) * double(ax));
-    }
+    const float u = cx * by - cy * bx;  // weight of v0
+    const float v = ax * cy - ay * cx;  // weight of v1
+    const float w = bx * ay - by * ax;  // weight of v2
+    if (needs_exact(u) || needs_exact(v) || needs_exact(w))
+      return intersect_near_edge(a, b, c, ax, ay, bx, by, cx, cy, u, v, w, ray, tmin, tmax, hit);
     if ((u < 0.0f || v < 0.0f || w < 0.0f) && (u > 0.0f || v > 0.0f || w > 0.0f)) return false;
-    const float det = u + v + w;
-    if (!(det != 0.0f)) return false;  // parallel to the plane, or NaN
+    const float det = u + v + w;  // weights of one sign, each in [2^-100, 2^100]: no overflow, no zero
     const float az = ray.scale_z * a[ray.kz], bz = ray.scale_z * b[ray.kz], cz = ray.scale_z * c[ray.kz];
     const float scaled_t = u * az + v * bz + w * cz;
     const float inv_det = 1.0f / det;
     const float t = scaled_t * inv_det;
     if (!(t >= tmin && t <= tmax)) return false;
     hit = {t, v * inv_det, w * inv_det};
+    return true;
+  }
+
+ private:
+  // An edge function this small is recomputed in double, where the products
+  // of two floats are exact. At exactly zero this is the paper's fallback:
+  // the ray lies on the edge in exact arithmetic too, and both triangles that
+  // share the edge decide it alike. Just above zero, the float products have
+  // underflowed into denormals (coordinates below about 2^-63 relative to
+  // the ray origin) and neither the sign nor t can be trusted in float (found
+  // by fuzz_build_trace on triangles of size 1e-20). An edge shared by two
+  // triangles has the same float value in both, so both take the same path.
+  // Above 2^100 (coordinates beyond about 2^50 from the origin) the float
+  // products overflow towards infinity, and the same applies.
+  static constexpr float kExactBelow = 0x1p-100f;
+  static constexpr float kExactAbove = 0x1p100f;
+  static bool needs_exact(float weight) {
+    const float magnitude = std::fabs(weight);
+    return !(magnitude >= kExactBelow && magnitude <= kExactAbove);  // NaN too
+  }
+
+  static bool intersect_near_edge(const Vec3f& a, const Vec3f& b, const Vec3f& c, float ax, float ay, float bx,
+                                  float by, float cx, float cy, float u_float, float v_float, float w_float,
+                                  const RayData& ray, float tmin, float tmax, TriangleHit& hit) {
+    const double u = needs_exact(u_float) ? double(cx) * double(by) - double(cy) * double(bx) : u_float;
+    const double v = needs_exact(v_float) ? double(ax) * double(cy) - double(ay) * double(cx) : v_float;
+    const double w = needs_exact(w_float) ? double(bx) * double(ay) - double(by) * double(ax) : w_float;
+    if ((u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0)) return false;
+    const double det = u + v + w;
+    if (!(det != 0.0)) return false;  // parallel to the plane, or NaN
+    const double scale_z = ray.scale_z;
+    const double scaled_t = u * (scale_z * a[ray.kz]) + v * (scale_z * b[ray.kz]) + w * (scale_z * c[ray.kz]);
+    const float t = float(scaled_t / det);
+    if (!(t >= tmin && t <= tmax)) return false;
+    hit = {t, float(v / det), float(w / det)};
     return true;
   }
 };

@@ -26,10 +26,12 @@ struct SahSplit {
 
 // Maps a centroid coordinate to its bin along one axis.
 struct AxisBinning {
-  float origin = 0, scale = 0;  // bin = floor((c - origin) * scale), clamped
+  // Halved before the subtraction, so that centroids spread over more than
+  // FLT_MAX (near -FLT_MAX and +FLT_MAX) still give a finite k.
+  float origin = 0, scale = 0;  // bin = floor((c / 2 - origin / 2) * scale), clamped
   unsigned bins = 0;
   unsigned bin_of(float coordinate) const {
-    const float k = (coordinate - origin) * scale;
+    const float k = (coordinate * 0.5f - origin * 0.5f) * scale;
     // k is finite and >= 0 (coordinate >= origin, scale finite); clamp the top.
     return std::min(bins - 1, static_cast<unsigned>(k));
   }
@@ -48,7 +50,7 @@ class SahSplitPolicy {
     SahSplit best;
     std::array<AxisBinning, 3> binning{};
     for (int axis = 0; axis < 3; ++axis) {
-      const float extent = centroids.max[axis] - centroids.min[axis];
+      const float extent = centroids.max[axis] * 0.5f - centroids.min[axis] * 0.5f;  // half the extent
       const float scale = float(bins_) / extent;
       // All centroids at one coordinate (or too close to tell apart): no split on this axis.
       if (!(extent > 0.0f) || !std::isfinite(scale)) continue;

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <tbb/parallel_for.h>
@@ -49,6 +50,14 @@ class GridInserter {
         }
   }
 
+  // The cells for_each_cell tests for the triangle: its box's cell range.
+  std::size_t candidate_cells(const TriangleVertices& tri) const {
+    const CellRange range = cell_range(tri.v0, tri.v1, tri.v2);
+    std::size_t cells = 1;
+    for (int axis = 0; axis < 3; ++axis) cells *= std::size_t(range.hi[axis] - range.lo[axis] + 1);
+    return cells;
+  }
+
  private:
   CellRange cell_range(Vec3f a, Vec3f b, Vec3f c) const {
     CellRange range{};
@@ -56,10 +65,16 @@ class GridInserter {
       const float lo = std::min({a[axis], b[axis], c[axis]}) - grid_.bounds.min[axis];
       const float hi = std::max({a[axis], b[axis], c[axis]}) - grid_.bounds.min[axis];
       const int last = grid_.cells_per_axis[axis] - 1;
-      range.lo[axis] = std::clamp(int(std::floor(lo * inverse_cell_size_[axis] - kInsertionMargin)), 0, last);
-      range.hi[axis] = std::clamp(int(std::floor(hi * inverse_cell_size_[axis] + kInsertionMargin)), 0, last);
+      range.lo[axis] = cell_of(lo * inverse_cell_size_[axis] - kInsertionMargin, last);
+      range.hi[axis] = cell_of(hi * inverse_cell_size_[axis] + kInsertionMargin, last);
     }
     return range;
+  }
+
+  // floor(x) clamped to [0, last], converted only once in range (NaN -> 0).
+  static int cell_of(float x, int last) {
+    const float f = std::floor(x);
+    return f >= float(last) ? last : f > 0.0f ? int(f) : 0;
   }
 
   const UniformGrid& grid_;
@@ -73,7 +88,9 @@ Aabb padded_bounds(const Aabb& bounds) {
   const Vec3f extent = bounds.extent();
   const float largest = std::max({extent.x, extent.y, extent.z});
   const float margin = largest > 0.0f ? largest * 1e-4f : 1.0f;
-  return {bounds.min - Vec3f(margin), bounds.max + Vec3f(margin)};
+  // Clamped, so a scene reaching FLT_MAX keeps a finite box.
+  constexpr float kMax = std::numeric_limits<float>::max();
+  return {rtaccel::max(bounds.min - Vec3f(margin), Vec3f(-kMax)), rtaccel::min(bounds.max + Vec3f(margin), Vec3f(kMax))};
 }
 
 }  // namespace
@@ -82,7 +99,8 @@ std::array<int, 3> choose_resolution(const Aabb& bounds, std::size_t triangles, 
   const Vec3f extent = bounds.extent();
   const float largest = std::max({extent.x, extent.y, extent.z});
   std::array<int, 3> cells{1, 1, 1};
-  if (triangles == 0 || !(largest > 0.0f)) return cells;
+  // A box wider than FLT_MAX has no finite cell size: one cell.
+  if (triangles == 0 || !(largest > 0.0f) || !std::isfinite(largest)) return cells;
   // Axes much thinner than the largest one are treated as flat: one cell.
   double volume = 1.0;
   int dimensions = 0;
@@ -133,6 +151,14 @@ UniformGrid build_uniform_grid(const TriangleMesh& mesh, const BuildOptions& opt
   // Memory bound: large triangles in a fine grid can need far more references
   // than triangles. Past this budget the grid is coarsened and rebuilt.
   const std::size_t reference_budget = std::clamp<std::size_t>(32 * triangle_count, 1u << 24, 0x7FFFFFFFu);
+  // Time bound: counting the references runs one triangle-box test per cell
+  // of each triangle's cell range, which for large triangles in a fine grid
+  // (100,000 copies of one big triangle; a million triangles within 1e-6 of
+  // one point, where a fine grid puts each in millions of cells) is far more
+  // work than the references themselves. The ranges are summed first, in
+  // O(triangles), and a grid needing more tests than the reference budget
+  // is coarsened untested.
+  const std::size_t test_budget = reference_budget;
   std::size_t max_cells = options.grid_max_cells;
   std::vector<std::uint32_t> references_per_triangle(triangle_count);
   std::vector<std::size_t> first_reference(triangle_count + 1);
@@ -142,6 +168,15 @@ UniformGrid build_uniform_grid(const TriangleMesh& mesh, const BuildOptions& opt
     grid.cell_size = {extent.x / float(grid.cells_per_axis[0]), extent.y / float(grid.cells_per_axis[1]),
                       extent.z / float(grid.cells_per_axis[2])};
     const GridInserter inserter(grid);
+    if (grid.cell_count() > 1) {
+      std::size_t tests = 0;
+      for (std::size_t i = 0; i < triangle_count && tests <= test_budget; ++i)
+        tests += inserter.candidate_cells(grid.triangles[i]);
+      if (tests > test_budget) {
+        max_cells = std::max<std::size_t>(1, grid.cell_count() / 4);
+        continue;
+      }
+    }
     arena.execute([&] {
       tbb::parallel_for(std::size_t{0}, triangle_count, [&](std::size_t i) {
         std::uint32_t count = 0;

@@ -4,11 +4,17 @@
 // on shared edges, and random points on the triangles.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "rtaccel/gen/procedural_mesh.hpp"
+#include "rtaccel/io/mesh_import.hpp"
 #include "test_support.hpp"
 
 namespace rtaccel {
@@ -96,6 +102,9 @@ struct LeakCase {
   Vec3f centre;
   float inner_radius;  // origins inside: within this distance of centre
   float outer_radius;  // origins outside: at this distance from centre
+  // Where no ball around a centre is known to be inside (a real, non-convex
+  // mesh): interior points checked by winding number, used instead.
+  std::vector<Vec3f> interior_points = {};
 };
 
 // Rays from an interior point toward each target, or the same line walked
@@ -111,7 +120,9 @@ std::vector<Ray> leak_rays(const LeakCase& scene, const std::vector<Vec3f>& targ
     Vec3f offset{gauss(rng), gauss(rng), gauss(rng)};
     offset = normalize(offset);
     // A fifth of them from the exact centre, the rest from random interior points.
-    const Vec3f interior = i % 5 == 0 ? scene.centre : scene.centre + offset * (scene.inner_radius * unit(rng));
+    const Vec3f interior = !scene.interior_points.empty() ? scene.interior_points[i % scene.interior_points.size()]
+                           : i % 5 == 0 ? scene.centre
+                                        : scene.centre + offset * (scene.inner_radius * unit(rng));
     Ray ray;
     if (inside) {
       ray.org = interior;
@@ -165,6 +176,110 @@ TEST_P(LeakTest, ClosedMeshesNeverLeak) {
 
 INSTANTIATE_TEST_SUITE_P(EveryAccelerator, LeakTest, ::testing::ValuesIn(accelerator_names()),
                          test::accel_param_name);
+
+// Closed: every edge, taken by its two end positions (not indices), belongs
+// to exactly two triangles.
+bool is_closed(const TriangleMesh& mesh) {
+  std::map<std::array<float, 6>, int> edge_uses;
+  for (std::size_t i = 0; i < mesh.triangle_count(); ++i) {
+    const TriangleVertices t = mesh.vertices(i);
+    const Vec3f corners[3] = {t.v0, t.v1, t.v2};
+    for (int e = 0; e < 3; ++e) {
+      Vec3f a = corners[e], b = corners[(e + 1) % 3];
+      if (std::tie(b.x, b.y, b.z) < std::tie(a.x, a.y, a.z)) std::swap(a, b);
+      ++edge_uses[{a.x, a.y, a.z, b.x, b.y, b.z}];
+    }
+  }
+  for (const auto& [edge, uses] : edge_uses)
+    if (uses != 2) return false;
+  return true;
+}
+
+// The winding number of the closed mesh around p, in double: the sum of the
+// triangles' signed solid angles over 4 pi (Van Oosterom and Strackee 1983,
+// "The solid angle of a plane triangle"), about +-1 inside and 0 outside.
+// Independent of any ray-triangle test.
+double winding_number(const TriangleMesh& mesh, Vec3f p) {
+  double total = 0;
+  for (std::size_t i = 0; i < mesh.triangle_count(); ++i) {
+    const TriangleVertices t = mesh.vertices(i);
+    double a[3] = {double(t.v0.x) - p.x, double(t.v0.y) - p.y, double(t.v0.z) - p.z};
+    double b[3] = {double(t.v1.x) - p.x, double(t.v1.y) - p.y, double(t.v1.z) - p.z};
+    double c[3] = {double(t.v2.x) - p.x, double(t.v2.y) - p.y, double(t.v2.z) - p.z};
+    auto dot3 = [](const double* u, const double* v) { return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]; };
+    const double la = std::sqrt(dot3(a, a)), lb = std::sqrt(dot3(b, b)), lc = std::sqrt(dot3(c, c));
+    const double triple = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+                          a[2] * (b[0] * c[1] - b[1] * c[0]);
+    const double denominator = la * lb * lc + dot3(a, b) * lc + dot3(b, c) * la + dot3(c, a) * lb;
+    total += 2.0 * std::atan2(triple, denominator);
+  }
+  return total / (4.0 * 3.14159265358979323846);
+}
+
+// Points just beside sampled triangles, kept where the winding number says
+// they are inside: spread over the whole (non-convex) interior.
+std::vector<Vec3f> interior_points(const TriangleMesh& mesh, std::size_t wanted) {
+  std::vector<Vec3f> points;
+  for (std::size_t k = 0; k < 4 * wanted && points.size() < wanted; ++k) {
+    const TriangleVertices t = mesh.vertices((k * 7919) % mesh.triangle_count());
+    const Vec3f centroid = (t.v0 + t.v1 + t.v2) / 3.0f;
+    const Vec3f n = cross(t.v1 - t.v0, t.v2 - t.v0);
+    const Vec3f step = normalize(n) * (0.3f * std::sqrt(length(n)));  // about a third of the triangle's size
+    for (const Vec3f candidate : {centroid - step, centroid + step}) {
+      if (std::abs(winding_number(mesh, candidate)) > 0.9) {
+        points.push_back(candidate);
+        break;
+      }
+    }
+  }
+  return points;
+}
+
+// The real closed meshes of scripts/fetch-meshes.sh, where downloaded: all
+// three are closed (checked again here) and consistently wound.
+class RealMeshLeakTest : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {};
+
+TEST_P(RealMeshLeakTest, ClosedRealMeshNeverLeaks) {
+  const auto& [file, accel_name] = GetParam();
+  const std::filesystem::path path = std::filesystem::path(RTACCEL_TEST_MESH_DIR) / file;
+  if (!std::filesystem::exists(path))
+    GTEST_SKIP() << path.string() << " not found (scripts/fetch-meshes.sh cache/meshes downloads it)";
+  LeakCase scene{file, io::import_mesh(path), {}, 0.0f, 0.0f};
+  ASSERT_GT(scene.mesh.triangle_count(), 1000u);
+  ASSERT_EQ(scene.mesh.validate().valid, scene.mesh.triangle_count()) << file;
+  ASSERT_TRUE(is_closed(scene.mesh)) << file << " is not closed: some edge is not shared by exactly two triangles";
+  const Aabb bounds = scene.mesh.bounds();
+  scene.outer_radius = 2.0f * length(bounds.extent());  // every outside origin is beyond the box
+  scene.interior_points = interior_points(scene.mesh, 48);
+  ASSERT_GE(scene.interior_points.size(), 16u) << file;
+
+  const bool naive = accel_name == "naive";
+  const std::size_t rays_per_set = naive ? 500 : 100000;
+  std::mt19937 rng(7);
+  auto accel = test::build(scene.mesh, accel_name, 0);
+  const std::vector<Vec3f> targets = surface_targets(scene.mesh, rays_per_set, rng);
+  std::size_t total_rays = 0, total_misses = 0;
+  for (bool inside : {true, false}) {
+    const std::vector<Ray> rays = leak_rays(scene, targets, rng, inside);
+    total_rays += rays.size();
+    const std::size_t misses = count_misses(*accel, rays);
+    total_misses += misses;
+    EXPECT_EQ(misses, 0u) << accel_name << " on " << file << ", rays from " << (inside ? "inside" : "outside");
+  }
+  std::printf("[ figures  ] %s %s: %zu rays (closest and any hit each), %zu misses, %zu interior points\n",
+              file.c_str(), accel_name.c_str(), total_rays, total_misses, scene.interior_points.size());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    FetchedMeshes, RealMeshLeakTest,
+    ::testing::Combine(::testing::Values("bunny00.off", "armadillo.off", "refined_elephant.off"),
+                       ::testing::ValuesIn(accelerator_names())),
+    [](const auto& test_info) {
+      std::string name = std::get<0>(test_info.param) + "_" + std::get<1>(test_info.param);
+      for (char& c : name)
+        if (c == '-' || c == '.') c = '_';
+      return name;
+    });
 
 }  // namespace
 }  // namespace rtaccel

@@ -20,7 +20,9 @@ struct Bvh2 {
 
   // Closest hit (Hit{} on a miss). NaN rays and rays with tmin > tmax miss.
   template <class Test = WatertightTest, class Counters = NoTraversalCounters>
-  Hit intersect(const Ray& ray, Counters&& counters = {}) const {
+  Hit intersect(const Ray& input, Counters&& counters = {}) const {
+    const TraceableRay traced(input);
+    const Ray& ray = traced.ray;
     Hit hit;
     if (is_degenerate_ray(ray)) return hit;
     const typename Test::RayData test_ray(ray);
@@ -40,12 +42,15 @@ struct Bvh2 {
           return found;
         },
         counters);
+    hit.t = traced.to_caller_t(hit.t);
     return hit;
   }
 
   // Any hit within [tmin, tmax]; stops at the first one found.
   template <class Test = WatertightTest, class Counters = NoTraversalCounters>
-  bool occluded(const Ray& ray, Counters&& counters = {}) const {
+  bool occluded(const Ray& input, Counters&& counters = {}) const {
+    const TraceableRay traced(input);
+    const Ray& ray = traced.ray;
     if (is_degenerate_ray(ray)) return false;
     const typename Test::RayData test_ray(ray);
     return traverse<Query::any>(

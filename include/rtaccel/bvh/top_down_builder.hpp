@@ -2,7 +2,9 @@
 // a split policy where to cut, recurse. Policies differ only in that choice.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <span>
 #include <vector>
@@ -10,6 +12,32 @@
 #include "rtaccel/bvh/build_input.hpp"
 
 namespace rtaccel::bvh {
+
+// Node boxes are stored a little larger than their triangles' bounds. The
+// float triangle test may report a hit a rounding error outside the exact
+// triangle, and so outside its exact box, where naive finds it but the slab
+// test rightly misses the box. The pad is 2^-20 of the box's extent (the
+// error of Moller-Trumbore on a triangle reaching FLT_MAX was of that order)
+// plus FLT_MIN (coordinates near zero, where products underflow: a hit at
+// t = -0 on a triangle whose box starts at y = 2^-149, for a ray along y = 0);
+// both found by fuzz_build_trace. It is deliberately not relative to the
+// coordinates: Embree's watertight test tessellates a sphere at 2e5 from the
+// origin into triangles two ulps wide, and a pad of a few ulps there made
+// neighbouring boxes overlap and tracing twelve times slower.
+inline float pad_outward(float bound, float extent, float direction) {
+  const float padded = bound + direction * (extent * 0x1p-20f + std::numeric_limits<float>::min());
+  if (std::isfinite(padded)) return padded;
+  return direction * std::numeric_limits<float>::max();  // a box reaching FLT_MAX stays finite
+}
+inline Aabb padded_node_bounds(const Aabb& bounds) {
+  const Vec3f extent = bounds.max - bounds.min;
+  Aabb padded;
+  for (int axis = 0; axis < 3; ++axis) {
+    padded.min[axis] = pad_outward(bounds.min[axis], extent[axis], -1.0f);
+    padded.max[axis] = pad_outward(bounds.max[axis], extent[axis], +1.0f);
+  }
+  return padded;
+}
 
 // A split policy is called with a node's primitives and their bounds. It
 // either reorders them so that [0, k) and [k, size) are the two children and
@@ -36,8 +64,9 @@ Bvh2 build_top_down(const TriangleMesh& mesh, unsigned max_depth, SplitPolicy&& 
     std::span<BuildPrimitive> node_primitives(primitives.data() + task.begin, task.end - task.begin);
     Aabb bounds;
     for (const BuildPrimitive& primitive : node_primitives) bounds.extend(primitive.bounds);
-    bvh.nodes[task.node].bounds_min = bounds.min;
-    bvh.nodes[task.node].bounds_max = bounds.max;
+    const Aabb stored_bounds = padded_node_bounds(bounds);
+    bvh.nodes[task.node].bounds_min = stored_bounds.min;
+    bvh.nodes[task.node].bounds_max = stored_bounds.max;
 
     const std::optional<std::size_t> split =
         (task.depth < max_depth && node_primitives.size() > 1) ? choose_split(node_primitives, bounds)

@@ -35,7 +35,9 @@ struct UniformGrid {
   }
 
   template <class Test = WatertightTest, class Counters = NoTraversalCounters>
-  Hit intersect(const Ray& ray, Counters&& counters = {}) const {
+  Hit intersect(const Ray& input, Counters&& counters = {}) const {
+    const TraceableRay traced(input);
+    const Ray& ray = traced.ray;
     Hit hit;
     const typename Test::RayData test_ray(ray);
     walk_cells(ray, counters, [&](std::uint32_t begin, std::uint32_t end, float& tmax) {
@@ -50,11 +52,14 @@ struct UniformGrid {
       }
       return false;  // keep walking; walk_cells stops once tmax is inside the cell
     });
+    hit.t = traced.to_caller_t(hit.t);
     return hit;
   }
 
   template <class Test = WatertightTest, class Counters = NoTraversalCounters>
-  bool occluded(const Ray& ray, Counters&& counters = {}) const {
+  bool occluded(const Ray& input, Counters&& counters = {}) const {
+    const TraceableRay traced(input);
+    const Ray& ray = traced.ray;
     bool found = false;
     const typename Test::RayData test_ray(ray);
     walk_cells(ray, counters, [&](std::uint32_t begin, std::uint32_t end, float& tmax) {
@@ -119,8 +124,10 @@ struct UniformGrid {
       // Covers both a hit inside this cell and the ray's own end. Where
       // rounding puts a hit just past cell_exit, the walk simply goes on one
       // more cell; the reverse error is covered by inserting triangles into
-      // slightly enlarged cells (see the builder).
-      if (tmax <= cell_exit) return;
+      // slightly enlarged cells (see the builder). A hit exactly at the exit
+      // goes on too: the next cell may hold a tie with a lower triangle
+      // index, which is the one naive returns.
+      if (tmax < cell_exit) return;
       cell[exit_axis] += step[exit_axis];
       if (cell[exit_axis] == end_cell[exit_axis]) return;
       t_next[exit_axis] += t_delta[exit_axis];

@@ -18,7 +18,9 @@ struct TriangleList {
   static TriangleList build(const TriangleMesh& mesh);
 
   template <class Test = WatertightTest, class Counters = bvh::NoTraversalCounters>
-  Hit intersect(const Ray& ray, Counters&& counters = {}) const {
+  Hit intersect(const Ray& input, Counters&& counters = {}) const {
+    const TraceableRay traced(input);
+    const Ray& ray = traced.ray;
     Hit hit;
     if (is_degenerate_ray(ray)) return hit;
     const typename Test::RayData test_ray(ray);
@@ -32,11 +34,14 @@ struct TriangleList {
         hit = {candidate.t, triangle_ids[i], candidate.u, candidate.v};
       }
     }
+    hit.t = traced.to_caller_t(hit.t);
     return hit;
   }
 
   template <class Test = WatertightTest>
-  bool occluded(const Ray& ray) const {
+  bool occluded(const Ray& input) const {
+    const TraceableRay traced(input);
+    const Ray& ray = traced.ray;
     if (is_degenerate_ray(ray)) return false;
     const typename Test::RayData test_ray(ray);
     TriangleHit candidate;
