@@ -4,7 +4,7 @@
 #   make demo            deps, Release build of the CLI, meshes, then `rtaccel bench` (out/bench/)
 #   make demo-trace      the CLI's trace JSON lines for every accelerator (scripts/demo.sh)
 #   make build           deps, Release build in build/
-#   make test            make build, then the whole ctest suite
+#   make test            make build and meshes, then the whole ctest suite
 #   make test-sanitize   the suite again under ASan + UBSan, in build-asan/
 #   make test-tsan       the concurrent-tracing tests under ThreadSanitizer, in build-tsan/
 #   make fuzz            each libFuzzer target for FUZZ_SECONDS (clang), in build-fuzz/
@@ -55,7 +55,9 @@ configure: deps
 build: configure
 	$(CMAKE) --build $(BUILD_DIR) -j $(JOBS)
 
-test: build
+# meshes first: the leak test traces the fetched real closed meshes (it skips
+# them, by name, where the download failed).
+test: build meshes
 	$(CTEST) --test-dir $(BUILD_DIR) $(CTEST_ARGS)
 
 configure-sanitize: deps
@@ -64,7 +66,7 @@ configure-sanitize: deps
 build-sanitize: configure-sanitize
 	$(CMAKE) --build $(ASAN_BUILD_DIR) -j $(JOBS)
 
-test-sanitize: build-sanitize
+test-sanitize: build-sanitize meshes
 	$(SANITIZER_ENV) $(CTEST) --test-dir $(ASAN_BUILD_DIR) $(CTEST_ARGS)
 
 test-tsan: deps
