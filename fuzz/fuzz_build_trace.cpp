@@ -9,6 +9,7 @@
 // lies within [tmin, tmax] on a triangle that can be hit (indices in range,
 // finite corners, non-zero area, judged here), with barycentric weights in
 // [0, 1], and a ray is occluded exactly when it has a closest hit.
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -103,6 +104,19 @@ void show_scene(const fuzz::FuzzScene& scene, std::size_t valid, const std::vect
   for (std::size_t i = 0; i < hits.size(); ++i) print_hit(("ray " + std::to_string(i)).c_str(), hits[i]);
 }
 
+// True when float arithmetic can resolve the scene from this ray's origin:
+// its coordinates' rounding (about 2^-24 of their size) is at most 2^-12 of
+// the scene's extent. From farther away (an origin at 1e16 and a scene of
+// 1e-21) every vertex minus the origin rounds to the same value, the
+// triangle test's hits are rounding noise, and each structure's noise
+// differs. Such rays still run (crashes, UB, hits inside [tmin, tmax]) but
+// are not held to naive's exact answer. docs/fuzzing.md states this limit.
+bool origin_resolves_scene(const Ray& ray, const Aabb& scene_bounds) {
+  const auto largest = [](Vec3f v) { return std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}); };
+  const float extent = largest(scene_bounds.max - scene_bounds.min);
+  return largest(ray.org) * 0x1p-24f <= extent * 0x1p-12f;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -115,6 +129,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   else
     reference_answers<MollerTrumboreTest>(scene, expected, expected_occluded);
   const std::size_t valid = scene.mesh.validate().valid;
+  const Aabb scene_bounds = scene.mesh.bounds();  // of the valid triangles
   if (std::getenv("RTACCEL_FUZZ_SHOW") != nullptr) show_scene(scene, valid, expected);
 
   for (const std::string& name : accelerator_names()) {
@@ -130,6 +145,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     accel->occluded(scene.rays, occluded);
     accel->intersect_counting(scene.rays, counted, costs);
     for (std::size_t i = 0; i < n; ++i) {
+      if (!origin_resolves_scene(scene.rays[i], scene_bounds)) {
+        const Ray& ray = scene.rays[i];
+        if (hits[i].is_hit() && !(can_be_hit(scene.mesh, hits[i].prim) && hits[i].t >= ray.tmin && hits[i].t <= ray.tmax))
+          disagreement(scene, name, i, "a hit outside [tmin, tmax] or on an invalid triangle", &expected[i], &hits[i]);
+        continue;
+      }
       if (!same_bits(hits[i], expected[i])) disagreement(scene, name, i, "closest hit differs", &expected[i], &hits[i]);
       if (!same_bits(counted[i], expected[i]))
         disagreement(scene, name, i, "closest hit (counting traversal) differs", &expected[i], &counted[i]);

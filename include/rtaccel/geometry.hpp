@@ -115,20 +115,23 @@ inline bool is_degenerate_ray(const Ray& ray) {
 // - A direction component below FLT_MIN in magnitude (a denormal) becomes
 //   zero: its reciprocal, which the slab test needs, overflows, so no box
 //   distance along that axis would be right.
-// - A direction whose largest component exceeds 2^32 is scaled by a power of
-//   two s into [1, 2); distances scale by 1/s, exactly, and a hit distance is
-//   mapped back with to_caller_t. Without it, 1/dir of a huge direction is
-//   denormal and loses the precision the slab test needs. (Tiny directions
-//   are left alone: scaling them up would scale tmin and tmax down, into
-//   underflow, and change which hits lie inside [tmin, tmax].)
-// - tmax is capped at FLT_MAX: a hit distance that overflowed to infinity is
-//   no hit.
+// - A direction whose largest component lies outside [2^-32, 2^32] is
+//   scaled by a power of two s into [1, 2); distances scale by 1/s, exactly,
+//   and a hit distance is mapped back with to_caller_t. Without it, 1/dir of
+//   a huge direction is denormal and loses the precision the slab test
+//   needs, and the triangle test's 1/dir of a tiny one overflows its
+//   products (a false hit at t = -0 for a ray leaving the plane). A tiny
+//   direction is left alone when scaling would push a non-zero, finite tmin
+//   or tmax into underflow, which would change which hits lie in the interval.
+// - tmin and tmax are clamped to [-FLT_MAX, FLT_MAX]: a hit distance that
+//   overflowed to infinity is no hit.
 struct TraceableRay {
   Ray ray;
   float t_scale = 1.0f;  // caller's t = traced t * t_scale
 
   explicit TraceableRay(const Ray& input) : ray(input) {
     ray.tmax = std::min(ray.tmax, std::numeric_limits<float>::max());  // NaN stays NaN
+    ray.tmin = std::max(ray.tmin, -std::numeric_limits<float>::max());
     constexpr float kMinNormal = std::numeric_limits<float>::min();
     Vec3f& dir = ray.dir;
     float largest = 0.0f;
@@ -136,15 +139,20 @@ struct TraceableRay {
       if (std::fabs(*component) < kMinNormal) *component = std::copysign(0.0f, *component);
       largest = std::max(largest, std::fabs(*component));
     }
-    if (!(largest > 0x1p32f) || !std::isfinite(largest)) return;
+    const bool huge = largest > 0x1p32f, tiny = largest > 0.0f && largest < 0x1p-32f;
+    if (!(huge || tiny) || !std::isfinite(largest)) return;
     int exponent = 0;
     std::frexp(largest, &exponent);  // largest = m * 2^exponent, m in [0.5, 1)
     const float to_unit = std::ldexp(1.0f, 1 - exponent);
+    const auto survives = [&](float t) {
+      return t == 0.0f || std::isinf(t) || std::fabs(t / to_unit) >= kMinNormal;
+    };
+    if (tiny && !(survives(ray.tmin) && survives(ray.tmax))) return;
     t_scale = to_unit;
     dir = Vec3f(dir.x * to_unit, dir.y * to_unit, dir.z * to_unit);
     for (float* component : {&dir.x, &dir.y, &dir.z})
       if (std::fabs(*component) < kMinNormal) *component = std::copysign(0.0f, *component);
-    ray.tmin /= to_unit;
+    ray.tmin = std::max(ray.tmin / to_unit, -std::numeric_limits<float>::max());
     ray.tmax = std::min(ray.tmax / to_unit, std::numeric_limits<float>::max());
   }
   float to_caller_t(float t) const { return t * t_scale; }

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <utility>
@@ -65,6 +66,7 @@ struct MollerTrumboreTest {
     const float det = dot(edge1, pvec);
     const float det_size = ray.dir_size * std::max({std::fabs(edge1.x), std::fabs(edge1.y), std::fabs(edge1.z)}) *
                            std::max({std::fabs(edge2.x), std::fabs(edge2.y), std::fabs(edge2.z)});
+    if (!(det_size >= kSmallestInFloat)) return intersect_in_double(tri, ray, tmin, tmax, hit);
     if (!(std::fabs(det) > det_size * kParallelBelow)) return false;
     const float inv_det = 1.0f / det;
     if (!(std::fabs(inv_det) < std::numeric_limits<float>::infinity() && inv_det != 0.0f)) return false;
@@ -82,6 +84,38 @@ struct MollerTrumboreTest {
 
  private:
   static constexpr float kParallelBelow = 0x1p-20f;
+  // Below this, the determinant's triple products underflow in float (edges
+  // near 1e-19: fuzz_build_trace found a false hit at t = -0); such
+  // triangles are tested in double, where those products stay normal.
+  static constexpr float kSmallestInFloat = 0x1p-90f;
+
+  static bool intersect_in_double(const TriangleVertices& tri, const RayData& ray, float tmin, float tmax,
+                                  TriangleHit& hit) {
+    using Vec3d = std::array<double, 3>;
+    const auto minus = [](Vec3f p, Vec3f q) { return Vec3d{double(p.x) - q.x, double(p.y) - q.y, double(p.z) - q.z}; };
+    const auto cross_d = [](const Vec3d& p, const Vec3d& q) {
+      return Vec3d{p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2], p[0] * q[1] - p[1] * q[0]};
+    };
+    const auto dot_d = [](const Vec3d& p, const Vec3d& q) { return p[0] * q[0] + p[1] * q[1] + p[2] * q[2]; };
+    const Vec3d edge1 = minus(tri.v1, tri.v0), edge2 = minus(tri.v2, tri.v0);
+    const Vec3d dir{ray.dir.x, ray.dir.y, ray.dir.z};
+    const Vec3d pvec = cross_d(dir, edge2);
+    const double det = dot_d(edge1, pvec);
+    const double det_size = double(ray.dir_size) *
+                            std::max({std::fabs(edge1[0]), std::fabs(edge1[1]), std::fabs(edge1[2])}) *
+                            std::max({std::fabs(edge2[0]), std::fabs(edge2[1]), std::fabs(edge2[2])});
+    if (!(std::fabs(det) > det_size * double(kParallelBelow))) return false;
+    const Vec3d tvec = minus(ray.org, tri.v0);
+    const double u = dot_d(tvec, pvec) / det;
+    if (!(u >= 0.0 && u <= 1.0)) return false;
+    const Vec3d qvec = cross_d(tvec, edge1);
+    const double v = dot_d(dir, qvec) / det;
+    if (!(v >= 0.0 && u + v <= 1.0)) return false;
+    const float t = float(dot_d(edge2, qvec) / det);
+    if (!(t >= tmin && t <= tmax)) return false;
+    hit = {t, float(u), float(v)};
+    return true;
+  }
 };
 
 struct WatertightTest {

@@ -2,6 +2,7 @@
 // a split policy where to cut, recurse. Policies differ only in that choice.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -29,12 +30,17 @@ inline float pad_outward(float bound, float extent, float direction) {
   if (std::isfinite(padded)) return padded;
   return direction * std::numeric_limits<float>::max();  // a box reaching FLT_MAX stays finite
 }
+// The extent is the box's largest, on every axis: a flat box (an
+// axis-aligned triangle) gets a pad on its flat axis too, since the triangle
+// test's error there is relative to the triangle's size (a ray starting
+// 1.5e-12 above a unit triangle's plane and leaving it got t = -0).
 inline Aabb padded_node_bounds(const Aabb& bounds) {
-  const Vec3f extent = bounds.max - bounds.min;
+  const Vec3f extents = bounds.max - bounds.min;
+  const float extent = std::max({extents.x, extents.y, extents.z});
   Aabb padded;
   for (int axis = 0; axis < 3; ++axis) {
-    padded.min[axis] = pad_outward(bounds.min[axis], extent[axis], -1.0f);
-    padded.max[axis] = pad_outward(bounds.max[axis], extent[axis], +1.0f);
+    padded.min[axis] = pad_outward(bounds.min[axis], extent, -1.0f);
+    padded.max[axis] = pad_outward(bounds.max[axis], extent, +1.0f);
   }
   return padded;
 }

@@ -72,6 +72,20 @@ struct UniformGrid {
     return found;
   }
 
+  // The walk locates its first cell from the entry point org + t * dir,
+  // which carries a rounding error of a few ulps of the coordinates' size,
+  // and orders its steps by distances of the same precision. Where that
+  // error reaches half a cell (an origin at 1e16 and cells of 1e-22: found
+  // by fuzz_build_trace) the walk visits the wrong cells; such rays test
+  // every reference instead. Axes of one cell never step and do not count.
+  bool dda_is_exact_enough(const Ray& ray) const {
+    const auto largest = [](Vec3f v) { return std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}); };
+    const float rounding = (largest(ray.org) + largest(bounds.min) + largest(bounds.max)) * 0x1p-22f;
+    for (int axis = 0; axis < 3; ++axis)
+      if (cells_per_axis[axis] > 1 && !(rounding <= cell_size[axis] * 0.5f)) return false;
+    return true;
+  }
+
   // Visits the cells the ray crosses in order. `visit(begin, end, tmax)` tests a cell's references and may lower tmax to a hit
   // distance; it returns true to stop. The walk also stops when tmax lies
   // within the cell just visited: a hit found there (even one on a triangle
@@ -83,6 +97,12 @@ struct UniformGrid {
     float tmax = ray.tmax;
     float t_entry = 0;
     if (!intersect_box(bounds.min, bounds.max, box_ray, ray.tmin, tmax, t_entry)) return;
+    if (!dda_is_exact_enough(ray)) {
+      // Every reference as one visit: slow but right, and only for such rays.
+      counters.test_triangles(static_cast<std::uint32_t>(references.size()));
+      visit(std::uint32_t{0}, static_cast<std::uint32_t>(references.size()), tmax);
+      return;
+    }
 
     int cell[3], step[3], end_cell[3];
     float t_next[3], t_delta[3];
@@ -91,7 +111,8 @@ struct UniformGrid {
       const int n = cells_per_axis[axis];
       const float offset = (entry_point[axis] - bounds.min[axis]) / cell_size[axis];
       // The entry point lies on or in the box up to rounding; clamp into it.
-      cell[axis] = std::clamp(static_cast<int>(std::isfinite(offset) ? std::max(offset, 0.0f) : 0.0f), 0, n - 1);
+      // (clamped as a float first: converting a float beyond int's range is undefined)
+      cell[axis] = static_cast<int>(std::isfinite(offset) ? std::clamp(offset, 0.0f, float(n - 1)) : 0.0f);
       if (ray.dir[axis] > 0.0f) {
         step[axis] = 1;
         end_cell[axis] = n;
