@@ -112,9 +112,8 @@ void show_scene(const fuzz::FuzzScene& scene, std::size_t valid, const std::vect
 // differs. Such rays still run (crashes, UB, hits inside [tmin, tmax]) but
 // are not held to naive's exact answer. docs/fuzzing.md states this limit.
 bool origin_resolves_scene(const Ray& ray, const Aabb& scene_bounds) {
-  const auto largest = [](Vec3f v) { return std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}); };
-  const float extent = largest(scene_bounds.max - scene_bounds.min);
-  return largest(ray.org) * 0x1p-24f <= extent * 0x1p-12f;
+  const float extent = max_abs_component(scene_bounds.max - scene_bounds.min);
+  return max_abs_component(ray.org) * 0x1p-24f <= extent * 0x1p-12f;
 }
 
 }  // namespace

@@ -54,23 +54,6 @@ void Geometry::require_supported(const char* operation) const {
 
 using namespace rtaccel::embree3;
 
-namespace {
-
-Device* device_of(Geometry* geometry) { return geometry ? geometry->device.get() : nullptr; }
-
-// Runs `body` on a non-null geometry and reports what it throws.
-template <class Body>
-void with_geometry(RTCGeometry handle, Body&& body) {
-  Geometry* geometry = from_handle(handle);
-  try {
-    body(require(geometry, "geometry"));
-  } catch (...) {
-    report_current_exception(device_of(geometry));
-  }
-}
-
-}  // namespace
-
 RTC_API RTCGeometry rtcNewGeometry(RTCDevice handle, enum RTCGeometryType type) {
   Device* device = from_handle(handle);
   try {

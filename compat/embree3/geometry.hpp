@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "buffer.hpp"
+#include "errors.hpp"
 #include "ref_counted.hpp"
 #include "transform.hpp"
 
@@ -75,5 +76,17 @@ struct Geometry final : RefCounted {
 
 inline Geometry* from_handle(RTCGeometry handle) { return reinterpret_cast<Geometry*>(handle); }
 inline RTCGeometry to_handle(Geometry* geometry) { return reinterpret_cast<RTCGeometry>(geometry); }
+
+// Runs `body` on a non-null geometry and reports what it throws to the
+// geometry's device: the shape of every rtc*Geometry* entry point.
+template <class Body>
+void with_geometry(RTCGeometry handle, Body&& body) {
+  Geometry* geometry = from_handle(handle);
+  try {
+    body(require(geometry, "geometry"));
+  } catch (...) {
+    report_current_exception(geometry ? geometry->device.get() : nullptr);
+  }
+}
 
 }  // namespace rtaccel::embree3

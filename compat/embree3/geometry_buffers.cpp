@@ -64,15 +64,6 @@ void bind(Geometry& g, RTCBufferType type, unsigned slot, BufferView view) {
   if (!vertices_only) g.pending_topology = true;
 }
 
-template <class Body>
-void with_geometry(RTCGeometry handle, Body&& body) {
-  Geometry* geometry = from_handle(handle);
-  try {
-    body(require(geometry, "geometry"));
-  } catch (...) {
-    report_current_exception(geometry ? geometry->device.get() : nullptr);
-  }
-}
 
 }  // namespace
 

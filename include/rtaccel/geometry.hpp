@@ -45,6 +45,8 @@ constexpr Vec3f min(Vec3f a, Vec3f b) { return {std::min(a.x, b.x), std::min(a.y
 constexpr Vec3f max(Vec3f a, Vec3f b) { return {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}; }
 inline bool is_finite(Vec3f v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 inline bool has_nan(Vec3f v) { return std::isnan(v.x) || std::isnan(v.y) || std::isnan(v.z); }
+// The largest |component|: a vector's size in the max norm.
+inline float max_abs_component(Vec3f v) { return std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}); }
 
 // Axis-aligned box. The default box is empty (min > max) and absorbs any
 // point or box it is extended by.

@@ -11,12 +11,12 @@
 #pragma once
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdint>
 #include <utility>
 
 #include "rtaccel/geometry.hpp"
+#include "rtaccel/vec3d.hpp"
 
 namespace rtaccel {
 
@@ -48,7 +48,7 @@ struct MollerTrumboreTest {
     Vec3f org, dir;
     float dir_size;  // largest |dir| component
     explicit RayData(const Ray& ray)
-        : org(ray.org), dir(ray.dir), dir_size(std::max({std::fabs(dir.x), std::fabs(dir.y), std::fabs(dir.z)})) {}
+        : org(ray.org), dir(ray.dir), dir_size(max_abs_component(ray.dir)) {}
   };
 
   // The determinant test is relative, so the test does not depend on the
@@ -64,8 +64,7 @@ struct MollerTrumboreTest {
     const Vec3f edge2 = tri.v2 - tri.v0;
     const Vec3f pvec = cross(ray.dir, edge2);
     const float det = dot(edge1, pvec);
-    const float det_size = ray.dir_size * std::max({std::fabs(edge1.x), std::fabs(edge1.y), std::fabs(edge1.z)}) *
-                           std::max({std::fabs(edge2.x), std::fabs(edge2.y), std::fabs(edge2.z)});
+    const float det_size = ray.dir_size * max_abs_component(edge1) * max_abs_component(edge2);
     if (!(det_size >= kSmallestInFloat)) return intersect_in_double(tri, ray, tmin, tmax, hit);
     if (!(std::fabs(det) > det_size * kParallelBelow)) return false;
     const float inv_det = 1.0f / det;
@@ -91,27 +90,19 @@ struct MollerTrumboreTest {
 
   static bool intersect_in_double(const TriangleVertices& tri, const RayData& ray, float tmin, float tmax,
                                   TriangleHit& hit) {
-    using Vec3d = std::array<double, 3>;
-    const auto minus = [](Vec3f p, Vec3f q) { return Vec3d{double(p.x) - q.x, double(p.y) - q.y, double(p.z) - q.z}; };
-    const auto cross_d = [](const Vec3d& p, const Vec3d& q) {
-      return Vec3d{p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2], p[0] * q[1] - p[1] * q[0]};
-    };
-    const auto dot_d = [](const Vec3d& p, const Vec3d& q) { return p[0] * q[0] + p[1] * q[1] + p[2] * q[2]; };
-    const Vec3d edge1 = minus(tri.v1, tri.v0), edge2 = minus(tri.v2, tri.v0);
-    const Vec3d dir{ray.dir.x, ray.dir.y, ray.dir.z};
-    const Vec3d pvec = cross_d(dir, edge2);
-    const double det = dot_d(edge1, pvec);
-    const double det_size = double(ray.dir_size) *
-                            std::max({std::fabs(edge1[0]), std::fabs(edge1[1]), std::fabs(edge1[2])}) *
-                            std::max({std::fabs(edge2[0]), std::fabs(edge2[1]), std::fabs(edge2[2])});
+    const Vec3d edge1 = difference(tri.v1, tri.v0), edge2 = difference(tri.v2, tri.v0);
+    const Vec3d dir = to_double(ray.dir);
+    const Vec3d pvec = cross(dir, edge2);
+    const double det = dot(edge1, pvec);
+    const double det_size = double(ray.dir_size) * max_abs_component(edge1) * max_abs_component(edge2);
     if (!(std::fabs(det) > det_size * double(kParallelBelow))) return false;
-    const Vec3d tvec = minus(ray.org, tri.v0);
-    const double u = dot_d(tvec, pvec) / det;
+    const Vec3d tvec = difference(ray.org, tri.v0);
+    const double u = dot(tvec, pvec) / det;
     if (!(u >= 0.0 && u <= 1.0)) return false;
-    const Vec3d qvec = cross_d(tvec, edge1);
-    const double v = dot_d(dir, qvec) / det;
+    const Vec3d qvec = cross(tvec, edge1);
+    const double v = dot(dir, qvec) / det;
     if (!(v >= 0.0 && u + v <= 1.0)) return false;
-    const float t = float(dot_d(edge2, qvec) / det);
+    const float t = float(dot(edge2, qvec) / det);
     if (!(t >= tmin && t <= tmax)) return false;
     hit = {t, float(u), float(v)};
     return true;

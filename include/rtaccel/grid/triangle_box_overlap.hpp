@@ -9,19 +9,9 @@
 #include <cmath>
 
 #include "rtaccel/geometry.hpp"
+#include "rtaccel/vec3d.hpp"
 
 namespace rtaccel::grid {
-
-namespace detail {
-struct Vec3d {
-  double x, y, z;
-  double operator[](int axis) const { return axis == 0 ? x : axis == 1 ? y : z; }
-};
-inline Vec3d minus(Vec3f p, Vec3f q) { return {double(p.x) - q.x, double(p.y) - q.y, double(p.z) - q.z}; }
-inline Vec3d minus(Vec3d p, Vec3d q) { return {p.x - q.x, p.y - q.y, p.z - q.z}; }
-inline double dot(Vec3d p, Vec3d q) { return p.x * q.x + p.y * q.y + p.z * q.z; }
-inline Vec3d cross(Vec3d p, Vec3d q) { return {p.y * q.z - p.z * q.y, p.z * q.x - p.x * q.z, p.x * q.y - p.y * q.x}; }
-}  // namespace detail
 
 // True when the closed triangle (a, b, c) and the closed box touch.
 // Computed in double: the plane and edge-axis projections are products of
@@ -29,10 +19,9 @@ inline Vec3d cross(Vec3d p, Vec3d q) { return {p.y * q.z - p.z * q.y, p.z * q.x 
 // (found by fuzz_build_trace: a triangle spanning 1e14 fell into no cell).
 // It runs at build time only.
 inline bool triangle_overlaps_box(Vec3f a, Vec3f b, Vec3f c, Vec3f box_center, Vec3f box_half_size) {
-  using detail::Vec3d;
   // Work relative to the box centre, so the box is [-h, h].
-  const Vec3d v[3] = {detail::minus(a, box_center), detail::minus(b, box_center), detail::minus(c, box_center)};
-  const Vec3d h = {box_half_size.x, box_half_size.y, box_half_size.z};
+  const Vec3d v[3] = {difference(a, box_center), difference(b, box_center), difference(c, box_center)};
+  const Vec3d h = to_double(box_half_size);
 
   // Box face normals: the triangle's own bounds against the box.
   for (int axis = 0; axis < 3; ++axis) {
@@ -43,19 +32,19 @@ inline bool triangle_overlaps_box(Vec3f a, Vec3f b, Vec3f c, Vec3f box_center, V
 
   // Edge cross products: axis = e_box x edge. Projecting the box gives a
   // radius; projecting the triangle gives an interval.
-  const Vec3d edges[3] = {detail::minus(v[1], v[0]), detail::minus(v[2], v[1]), detail::minus(v[0], v[2])};
+  const Vec3d edges[3] = {difference(v[1], v[0]), difference(v[2], v[1]), difference(v[0], v[2])};
   for (const Vec3d& edge : edges) {
     const Vec3d axes[3] = {{0, -edge.z, edge.y}, {edge.z, 0, -edge.x}, {-edge.y, edge.x, 0}};
     for (const Vec3d& axis : axes) {
-      const double p0 = detail::dot(axis, v[0]), p1 = detail::dot(axis, v[1]), p2 = detail::dot(axis, v[2]);
+      const double p0 = dot(axis, v[0]), p1 = dot(axis, v[1]), p2 = dot(axis, v[2]);
       const double radius = h.x * std::abs(axis.x) + h.y * std::abs(axis.y) + h.z * std::abs(axis.z);
       if (std::min({p0, p1, p2}) > radius || std::max({p0, p1, p2}) < -radius) return false;
     }
   }
 
   // The triangle's plane against the box.
-  const Vec3d normal = detail::cross(edges[0], edges[1]);
-  const double distance = detail::dot(normal, v[0]);
+  const Vec3d normal = cross(edges[0], edges[1]);
+  const double distance = dot(normal, v[0]);
   const double radius = h.x * std::abs(normal.x) + h.y * std::abs(normal.y) + h.z * std::abs(normal.z);
   return std::abs(distance) <= radius;
 }

@@ -79,8 +79,8 @@ struct UniformGrid {
   // by fuzz_build_trace) the walk visits the wrong cells; such rays test
   // every reference instead. Axes of one cell never step and do not count.
   bool dda_is_exact_enough(const Ray& ray) const {
-    const auto largest = [](Vec3f v) { return std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}); };
-    const float rounding = (largest(ray.org) + largest(bounds.min) + largest(bounds.max)) * 0x1p-22f;
+    const float rounding =
+        (max_abs_component(ray.org) + max_abs_component(bounds.min) + max_abs_component(bounds.max)) * 0x1p-22f;
     for (int axis = 0; axis < 3; ++axis)
       if (cells_per_axis[axis] > 1 && !(rounding <= cell_size[axis] * 0.5f)) return false;
     return true;
