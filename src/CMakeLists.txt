@@ -6,6 +6,8 @@ add_library(rtaccel
   naive/naive_accelerator.cpp
   bvh/median_builder.cpp
   bvh/binned_sah_builder.cpp
+  bvh/sweep_sah_builder.cpp
+  bvh/spatial_split_builder.cpp
   bvh/bvh2.cpp
   bvh/bvh2_accelerator.cpp
   grid/grid_builder.cpp

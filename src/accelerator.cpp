@@ -9,6 +9,8 @@
 #include "naive/naive_accelerator.hpp"
 #include "rtaccel/bvh/binned_sah_builder.hpp"
 #include "rtaccel/bvh/median_builder.hpp"
+#include "rtaccel/bvh/spatial_split_builder.hpp"
+#include "rtaccel/bvh/sweep_sah_builder.hpp"
 #include "rtaccel/bvh/traverse.hpp"
 
 namespace rtaccel {
@@ -37,6 +39,8 @@ const std::vector<Registration>& registry() {
       {"naive", naive::make_naive_accelerator},
       {"bvh-median", bvh2_factory<bvh::ObjectMedianBuilder>("bvh-median")},
       {"bvh-sah", bvh2_factory<bvh::BinnedSahBuilder>("bvh-sah")},
+      {"bvh-sweep", bvh2_factory<bvh::SweepSahBuilder>("bvh-sweep")},
+      {"bvh-sbvh", bvh2_factory<bvh::SpatialSplitBuilder>("bvh-sbvh")},
       {"grid", grid::make_grid_accelerator},
   };
   return entries;
@@ -61,6 +65,7 @@ void validate(const BuildOptions& options) {
   check_range("sah_bins", options.sah_bins, 2, 64);
   check_range("sah_traversal_cost", options.sah_traversal_cost, 0, 1e6);
   check_range("sah_triangle_cost", options.sah_triangle_cost, 1e-6, 1e6);
+  check_range("spatial_split_budget", options.spatial_split_budget, 0, 4);
   check_range("threads", options.threads, 0, 4096);
   check_range("grid_lambda", options.grid_lambda, 1e-3, 1e3);
   check_range("grid_max_cells", double(options.grid_max_cells), 1, double(std::size_t{1} << 30));

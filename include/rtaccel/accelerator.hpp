@@ -37,6 +37,10 @@ struct BuildOptions {
   // cost(leaf) = triangle_cost * triangles.
   float sah_traversal_cost = 1.0f;
   float sah_triangle_cost = 1.0f;
+  // Spatial splits (bvh-sbvh, Stich, Friedrich and Dietrich 2009): at most
+  // this fraction of extra triangle references (0.25: 25% more references
+  // than triangles); 0 turns spatial splits off.
+  float spatial_split_budget = 0.25f;
 
   // Uniform grid: about grid_lambda * triangles cells (Cleary and Wyvill 1988),
   // never more than grid_max_cells. A sweep of lambda = 0.5..16 on bunny00,

@@ -98,6 +98,10 @@ void add_build_options(CLI::App& app, BuildOptions& options, bool with_accel) {
                  "SAH cost of testing one triangle")
       ->check(finite_validator())
       ->capture_default_str();
+  app.add_option("--spatial-split-budget", options.spatial_split_budget,
+                 "bvh-sbvh: most extra triangle references, as a fraction of the triangles (0 = no spatial splits)")
+      ->check(finite_validator())
+      ->capture_default_str();
   app.add_option("--grid-lambda", options.grid_lambda,
                  "Grid: about this many cells per triangle")
       ->check(finite_validator())
@@ -118,6 +122,7 @@ std::unique_ptr<Accelerator> build_accelerator(const TriangleMesh& mesh, const B
         {"sah_bins", "--sah-bins"},
         {"sah_traversal_cost", "--sah-traversal-cost"},
         {"sah_triangle_cost", "--sah-triangle-cost"},
+        {"spatial_split_budget", "--spatial-split-budget"},
         {"threads", "--threads"},
         {"grid_lambda", "--grid-lambda"},
         {"grid_max_cells", "--grid-max-cells"},
