@@ -28,6 +28,7 @@ Json stats_json(const AccelStats& stats) {
   json["sah_triangle_cost"] = stats.sah_triangle_cost;
   json["build_ms"] = stats.build_ms;
   json["triangle_test"] = stats.triangle_test;
+  if (!stats.simd.empty()) json["simd"] = stats.simd;
   if (stats.cells_per_axis[0] > 0) {
     json["cells_per_axis"] = stats.cells_per_axis;
     json["empty_cell_fraction"] = stats.empty_cell_fraction;

@@ -10,6 +10,11 @@ add_library(rtaccel
   bvh/spatial_split_builder.cpp
   bvh/bvh2.cpp
   bvh/bvh2_accelerator.cpp
+  bvh/wide_bvh.cpp
+  bvh/wide_collapse.cpp
+  bvh/wide_accelerator.cpp
+  bvh/wide_kernel_portable.cpp
+  bvh/wide_kernel_avx2.cpp
   grid/grid_builder.cpp
   grid/grid_accelerator.cpp
 )
@@ -20,3 +25,8 @@ target_include_directories(rtaccel PUBLIC
 target_compile_features(rtaccel PUBLIC cxx_std_20)
 target_link_libraries(rtaccel PRIVATE TBB::tbb)
 rtaccel_set_warnings(rtaccel)
+# The wide kernels pass vectors to always-inline helpers only; the ABI note
+# GCC gives for 32-byte vectors in a baseline (non-AVX) unit does not apply.
+# -ffp-contract=off: no fused multiply-add anywhere, so every structure's
+# float arithmetic is the same (the kernels must match the scalar tests to the bit).
+target_compile_options(rtaccel PRIVATE -Wno-psabi -ffp-contract=off)

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "bvh/bvh2_accelerator.hpp"
+#include "bvh/wide_accelerator.hpp"
 #include "grid/grid_accelerator.hpp"
 #include "naive/naive_accelerator.hpp"
 #include "rtaccel/bvh/binned_sah_builder.hpp"
@@ -41,6 +42,8 @@ const std::vector<Registration>& registry() {
       {"bvh-sah", bvh2_factory<bvh::BinnedSahBuilder>("bvh-sah")},
       {"bvh-sweep", bvh2_factory<bvh::SweepSahBuilder>("bvh-sweep")},
       {"bvh-sbvh", bvh2_factory<bvh::SpatialSplitBuilder>("bvh-sbvh")},
+      {"bvh4", bvh::make_wide_accelerator<4>},
+      {"bvh8", bvh::make_wide_accelerator<8>},
       {"grid", grid::make_grid_accelerator},
   };
   return entries;

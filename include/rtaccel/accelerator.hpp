@@ -42,6 +42,11 @@ struct BuildOptions {
   // than triangles); 0 turns spatial splits off.
   float spatial_split_budget = 0.25f;
 
+  // Wide BVHs (bvh4, bvh8): which SIMD kernel traces them. "auto" takes
+  // AVX2 where the CPU has it, else "portable" (SSE2 on x86-64, plain code
+  // elsewhere); "avx2" on a CPU without it is an error.
+  std::string wide_isa = "auto";
+
   // Uniform grid: about grid_lambda * triangles cells (Cleary and Wyvill 1988),
   // never more than grid_max_cells. A sweep of lambda = 0.5..16 on bunny00,
   // uniform:100000 and clustered:100000 (primary and diffuse rays, one
@@ -73,6 +78,7 @@ struct AccelStats {
   float sah_triangle_cost = 0;
   double build_ms = 0;
   std::string triangle_test;  // "watertight" or "moller-trumbore"
+  std::string simd;           // wide BVHs: the kernel tracing them ("avx2", "portable"); else empty
 
   // Uniform grid only (nodes counts its cells, leaves its non-empty cells).
   std::array<int, 3> cells_per_axis{0, 0, 0};

@@ -134,6 +134,19 @@ struct TraceableRay {
   explicit TraceableRay(const Ray& input) : ray(input) {
     ray.tmax = std::min(ray.tmax, std::numeric_limits<float>::max());  // NaN stays NaN
     ray.tmin = std::max(ray.tmin, -std::numeric_limits<float>::max());
+    // The common case, checked inline because every query pays for it: no
+    // denormal component and a largest one in range (NaN fails the test).
+    constexpr float kMinNormal = std::numeric_limits<float>::min();
+    const float ax = std::fabs(ray.dir.x), ay = std::fabs(ray.dir.y), az = std::fabs(ray.dir.z);
+    const bool no_denormal = (ax >= kMinNormal || ax == 0.0f) && (ay >= kMinNormal || ay == 0.0f) &&
+                             (az >= kMinNormal || az == 0.0f);
+    const float largest_component = std::max(ax, std::max(ay, az));
+    if (!(no_denormal && largest_component >= 0x1p-32f && largest_component <= 0x1p32f)) rewrite_direction();
+  }
+
+ private:
+  // Out of line: only unusual directions get here.
+  [[gnu::noinline]] void rewrite_direction() {
     constexpr float kMinNormal = std::numeric_limits<float>::min();
     Vec3f& dir = ray.dir;
     float largest = 0.0f;
@@ -157,6 +170,8 @@ struct TraceableRay {
     ray.tmin = std::max(ray.tmin / to_unit, -std::numeric_limits<float>::max());
     ray.tmax = std::min(ray.tmax / to_unit, std::numeric_limits<float>::max());
   }
+
+ public:
   float to_caller_t(float t) const { return t * t_scale; }
 };
 

@@ -102,6 +102,10 @@ void add_build_options(CLI::App& app, BuildOptions& options, bool with_accel) {
                  "bvh-sbvh: most extra triangle references, as a fraction of the triangles (0 = no spatial splits)")
       ->check(finite_validator())
       ->capture_default_str();
+  app.add_option("--wide-isa", options.wide_isa,
+                 "bvh4/bvh8: SIMD kernel (auto = avx2 where the CPU has it, else portable)")
+      ->check(CLI::IsMember({"auto", "portable", "avx2"}))
+      ->capture_default_str();
   app.add_option("--grid-lambda", options.grid_lambda,
                  "Grid: about this many cells per triangle")
       ->check(finite_validator())

@@ -94,6 +94,7 @@ void print_table(const InfoArgs& args, const TriangleMesh& mesh, const MeshValid
     print_row("references per triangle", format_double(s.references_per_triangle));
   }
   print_row("triangle test", s.triangle_test);
+  if (!s.simd.empty()) print_row("SIMD kernel", s.simd);
   print_row("build ms", format_double(s.build_ms));
   print_row("build ms (wall)", format_double(build_wall_ms));
 }

@@ -1,0 +1,109 @@
+// Wide BVHs (bvh4, bvh8): a binary BVH collapsed into nodes of up to 4 or 8
+// children (Wald, Benthin and Boulos 2008, "Getting rid of packets"), laid out
+// so that one SIMD instruction tests a ray against every child box, with
+// leaves of triangles packed four to a SIMD test.
+//
+// The layout is plain data, like Bvh2; the queries run a SIMD kernel chosen
+// once by CPU detection (see WideIsa), so one binary runs on any x86-64.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rtaccel/bvh/bvh2.hpp"
+#include "rtaccel/geometry.hpp"
+
+namespace rtaccel::bvh {
+
+// Triangles a pack holds: one SSE register per coordinate. Eight-wide packs
+// would halve the leaf tests on AVX2 but waste lanes: a SAH leaf holds 1-8
+// triangles, most often 2-4.
+inline constexpr int kPackWidth = 4;
+
+// Four triangles, coordinates in structure-of-arrays order. The vertices are
+// stored exactly as the mesh holds them: the watertight test needs the
+// original coordinates (edges precomputed as v1 - v0 would round differently
+// in the two triangles that share them). An unused lane has id kInvalidPrim.
+struct alignas(16) TrianglePack {
+  float v0[3][kPackWidth];  // [axis][lane]
+  float v1[3][kPackWidth];
+  float v2[3][kPackWidth];
+  std::uint32_t id[kPackWidth];  // triangle index in the mesh
+
+  TriangleVertices vertices(int lane) const {
+    return {{v0[0][lane], v0[1][lane], v0[2][lane]},
+            {v1[0][lane], v1[1][lane], v1[2][lane]},
+            {v2[0][lane], v2[1][lane], v2[2][lane]}};
+  }
+};
+static_assert(sizeof(TrianglePack) == 160);
+
+// A reference to a child: a wide node's index, or a leaf's packs. A leaf is
+// kLeafBit | (pack_count - 1) << kPackCountShift | first_pack.
+struct ChildRef {
+  static constexpr std::uint32_t kLeafBit = 0x80000000u;
+  static constexpr int kPackCountShift = 27;
+  static constexpr std::uint32_t kMaxPacksPerLeaf = 16;
+  static constexpr std::uint32_t kMaxFirstPack = (1u << kPackCountShift) - 1;
+
+  static constexpr bool is_leaf(std::uint32_t ref) { return (ref & kLeafBit) != 0; }
+  static constexpr std::uint32_t first_pack(std::uint32_t ref) { return ref & kMaxFirstPack; }
+  static constexpr std::uint32_t pack_count(std::uint32_t ref) { return ((ref >> kPackCountShift) & 15u) + 1; }
+  static constexpr std::uint32_t leaf(std::uint32_t first, std::uint32_t count) {
+    return kLeafBit | ((count - 1) << kPackCountShift) | first;
+  }
+};
+
+// Child boxes in structure-of-arrays order, rows {min x, min y, min z, max x,
+// max y, max z}, so that the slab test's near and far planes are chosen per
+// ray by row (the octant trick of BoxTestRay). An unused slot holds an empty
+// box (min +inf, max -inf), which every ray misses, so the kernel needs no
+// child count.
+template <int Width>
+struct alignas(Width * 8) WideNode {
+  float bounds[6][Width];
+  std::uint32_t child[Width];
+
+  static constexpr int width = Width;
+};
+// Whole cache lines (an eight-wide node is 224 bytes of data in 256), so a
+// node never straddles one line more than it needs to.
+static_assert(sizeof(WideNode<4>) == 128 && sizeof(WideNode<8>) == 256);
+
+// Which kernel traces a wide BVH. "auto" picks avx2 where the CPU has it.
+enum class WideIsa { portable, avx2 };
+const char* to_string(WideIsa isa);
+bool cpu_has_avx2();
+// "auto", "portable" or "avx2"; throws InvalidOptions for anything else, or
+// for avx2 on a CPU (or build) without it.
+WideIsa resolve_wide_isa(const std::string& name);
+
+template <int Width>
+struct WideBvh {
+  std::vector<WideNode<Width>> nodes;  // nodes[0] is the root; empty for an empty mesh
+  std::vector<TrianglePack> packs;     // in leaf order
+  std::size_t triangle_references = 0;  // used lanes over all packs
+  unsigned max_depth = 0;               // of the wide tree; the root has depth 0
+
+  // Single-ray queries, with the same answers as Bvh2 (closest hit, lowest
+  // triangle index among equal distances). They cross into the chosen
+  // kernel once per call; batches should use the Accelerator interface.
+  Hit intersect(const Ray& ray, WideIsa isa, TriangleTest test = TriangleTest::watertight) const;
+  bool occluded(const Ray& ray, WideIsa isa, TriangleTest test = TriangleTest::watertight) const;
+};
+
+// Collapses a binary BVH: each wide node takes its BVH2 node's children and
+// repeatedly replaces the inner child of largest surface area by its two
+// children until it has Width children (the pull-up of Wald et al. 2008).
+// Leaves become packs. The BVH2's padded boxes are kept as they are.
+template <int Width>
+WideBvh<Width> collapse_to_wide(const Bvh2& binary);
+
+// SAH cost of the wide tree with the given constants, as measure_shape does
+// for a Bvh2: an inner node costs traversal_cost (one SIMD box test), a leaf
+// triangle_cost per triangle.
+template <int Width>
+double wide_sah_cost(const WideBvh<Width>& bvh, float traversal_cost, float triangle_cost);
+
+}  // namespace rtaccel::bvh

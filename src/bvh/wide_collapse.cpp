@@ -1,0 +1,233 @@
+// BVH2 -> wide BVH collapse, and the wide tree's SAH cost.
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+
+#include "rtaccel/bvh/top_down_builder.hpp"
+#include "rtaccel/bvh/wide_bvh.hpp"
+
+namespace rtaccel::bvh {
+
+namespace {
+
+template <int Width>
+class WideCollapser {
+ public:
+  WideCollapser(const Bvh2& binary, WideBvh<Width>& wide) : binary_(binary), wide_(wide) {}
+
+  void run() {
+    if (binary_.nodes.empty()) return;
+    count_subtrees();
+    wide_.nodes.reserve(binary_.nodes.size() / 2 + 1);
+    wide_.packs.reserve(binary_.triangles.size() / 2 + 1);
+    // The root becomes the wide root's only child when it is a leaf, so
+    // the kernel always starts at a node.
+    if (binary_.nodes[0].is_leaf()) {
+      const std::uint32_t root = new_node();
+      set_child(root, 0, binary_.nodes[0].bounds(), make_leaf(0, 1));
+      return;
+    }
+    collapse(0, 0);
+  }
+
+ private:
+  // Creates the wide node for the inner BVH2 node `binary_index`, then its
+  // subtrees, in depth-first order; returns its index.
+  std::uint32_t collapse(std::uint32_t binary_index, unsigned depth) {
+    wide_.max_depth = std::max(wide_.max_depth, depth);
+    std::uint32_t children[Width];
+    int count = 0;
+    const Bvh2Node& node = binary_.nodes[binary_index];
+    children[count++] = node.first_index;
+    children[count++] = node.first_index + 1;
+    while (count < Width) {
+      // Pull up the inner child of largest surface area: the one a random
+      // ray is most likely to enter (Wald et al. 2008).
+      int largest = -1;
+      float largest_area = -1.0f;
+      for (int i = 0; i < count; ++i) {
+        const Bvh2Node& child = binary_.nodes[children[i]];
+        if (becomes_leaf(children[i])) continue;
+        const float area = child.bounds().half_area();
+        if (area > largest_area) {
+          largest_area = area;
+          largest = i;
+        }
+      }
+      if (largest < 0) break;
+      const std::uint32_t first = binary_.nodes[children[largest]].first_index;
+      // The two grandchildren take the pulled-up child's place, keeping the
+      // BVH2's left-to-right order (and so its depth-first leaf order).
+      for (int i = count; i > largest + 1; --i) children[i] = children[i - 1];
+      children[largest] = first;
+      children[largest + 1] = first + 1;
+      ++count;
+    }
+    const std::uint32_t index = new_node();
+    for (int slot = 0; slot < count; ++slot) {
+      const Bvh2Node& child = binary_.nodes[children[slot]];
+      const std::uint32_t ref =
+          becomes_leaf(children[slot]) ? make_leaf(children[slot], depth + 1) : collapse(children[slot], depth + 1);
+      set_child(index, slot, child.bounds(), ref);
+    }
+    return index;
+  }
+
+  std::uint32_t new_node() {
+    if (wide_.nodes.size() >= ChildRef::kLeafBit) throw std::length_error("wide BVH: more than 2^31 nodes");
+    WideNode<Width> empty;
+    for (int slot = 0; slot < Width; ++slot) {
+      for (int axis = 0; axis < 3; ++axis) {
+        empty.bounds[axis][slot] = std::numeric_limits<float>::infinity();
+        empty.bounds[axis + 3][slot] = -std::numeric_limits<float>::infinity();
+      }
+      empty.child[slot] = 0;
+    }
+    wide_.nodes.push_back(empty);
+    return static_cast<std::uint32_t>(wide_.nodes.size() - 1);
+  }
+
+  void set_child(std::uint32_t index, int slot, const Aabb& bounds, std::uint32_t ref) {
+    WideNode<Width>& node = wide_.nodes[index];
+    for (int axis = 0; axis < 3; ++axis) {
+      node.bounds[axis][slot] = bounds.min[axis];
+      node.bounds[axis + 3][slot] = bounds.max[axis];
+    }
+    node.child[slot] = ref;
+  }
+
+  // Triangles under each BVH2 node, and the first of them in leaf order
+  // (a subtree's triangles are contiguous: the nodes are depth-first).
+  void count_subtrees() {
+    const std::size_t n = binary_.nodes.size();
+    subtree_triangles_.assign(n, 0);
+    subtree_first_.assign(n, 0);
+    for (std::size_t i = n; i-- > 0;) {  // children come after their parent
+      const Bvh2Node& node = binary_.nodes[i];
+      if (node.is_leaf()) {
+        subtree_triangles_[i] = node.triangle_count;
+        subtree_first_[i] = node.first_index;
+      } else {
+        subtree_triangles_[i] = subtree_triangles_[node.first_index] + subtree_triangles_[node.first_index + 1];
+        subtree_first_[i] = subtree_first_[node.first_index];
+      }
+    }
+  }
+
+  // A BVH2 subtree that fits in one pack becomes one leaf: below that size
+  // the binary tree's extra boxes cost more SIMD box tests than the lanes
+  // they would save (a binned-SAH BVH2 has leaves of 1-2 triangles on
+  // average, which would leave most lanes of a pack empty).
+  bool becomes_leaf(std::uint32_t binary_index) const {
+    return binary_.nodes[binary_index].is_leaf() || subtree_triangles_[binary_index] <= kPackWidth;
+  }
+
+  // Packs a BVH2 subtree's triangles. A leaf too large for one reference
+  // (only when max_depth cut the build short) becomes a subtree of wide
+  // nodes over slices of it.
+  std::uint32_t make_leaf(std::uint32_t binary_index, unsigned depth) {
+    return make_leaf(subtree_first_[binary_index], subtree_triangles_[binary_index], depth);
+  }
+  std::uint32_t make_leaf(std::uint32_t first, std::uint32_t count, unsigned depth) {
+    const std::uint32_t packs = (count + kPackWidth - 1) / kPackWidth;
+    if (packs <= ChildRef::kMaxPacksPerLeaf) {
+      wide_.max_depth = std::max(wide_.max_depth, depth);
+      const auto first_pack = static_cast<std::uint32_t>(wide_.packs.size());
+      if (first_pack + packs - 1 > ChildRef::kMaxFirstPack)
+        throw std::length_error("wide BVH: more than 2^27 triangle packs");
+      for (std::uint32_t p = 0; p < packs; ++p) {
+        TrianglePack pack{};
+        for (int lane = 0; lane < kPackWidth; ++lane) {
+          const std::uint32_t i = first + p * kPackWidth + static_cast<std::uint32_t>(lane);
+          if (i >= first + count) {
+            pack.id[lane] = kInvalidPrim;
+            continue;
+          }
+          const TriangleVertices& tri = binary_.triangles[i];
+          for (int axis = 0; axis < 3; ++axis) {
+            pack.v0[axis][lane] = tri.v0[axis];
+            pack.v1[axis][lane] = tri.v1[axis];
+            pack.v2[axis][lane] = tri.v2[axis];
+          }
+          pack.id[lane] = binary_.triangle_ids[i];
+          ++wide_.triangle_references;
+        }
+        wide_.packs.push_back(pack);
+      }
+      return ChildRef::leaf(first_pack, packs);
+    }
+    // Width slices of whole packs; each slice's box is its triangles' padded bounds.
+    const std::uint32_t index = new_node();
+    const std::uint32_t slice = ((packs + Width - 1) / Width) * kPackWidth;
+    int slot = 0;
+    for (std::uint32_t begin = first; begin < first + count; begin += slice, ++slot) {
+      const std::uint32_t slice_count = std::min(slice, first + count - begin);
+      Aabb bounds;
+      for (std::uint32_t i = begin; i < begin + slice_count; ++i) {
+        bounds.extend(binary_.triangles[i].v0);
+        bounds.extend(binary_.triangles[i].v1);
+        bounds.extend(binary_.triangles[i].v2);
+      }
+      const std::uint32_t ref = make_leaf(begin, slice_count, depth + 1);
+      set_child(index, slot, padded_node_bounds(bounds), ref);
+    }
+    return index;
+  }
+
+  const Bvh2& binary_;
+  WideBvh<Width>& wide_;
+  std::vector<std::uint32_t> subtree_triangles_, subtree_first_;
+};
+
+template <int Width>
+double sah_cost_of(const WideBvh<Width>& bvh, std::uint32_t ref, const Aabb& bounds, float traversal_cost,
+                   float triangle_cost) {
+  const double area = bounds.half_area();
+  if (ChildRef::is_leaf(ref)) {
+    std::size_t triangles = 0;
+    for (std::uint32_t p = 0; p < ChildRef::pack_count(ref); ++p)
+      for (std::uint32_t id : bvh.packs[ChildRef::first_pack(ref) + p].id) triangles += id != kInvalidPrim;
+    return area * triangle_cost * double(triangles);
+  }
+  const WideNode<Width>& node = bvh.nodes[ref];
+  double cost = area * traversal_cost;
+  for (int slot = 0; slot < Width; ++slot) {
+    const Aabb child{{node.bounds[0][slot], node.bounds[1][slot], node.bounds[2][slot]},
+                     {node.bounds[3][slot], node.bounds[4][slot], node.bounds[5][slot]}};
+    if (child.is_empty()) continue;
+    cost += sah_cost_of(bvh, node.child[slot], child, traversal_cost, triangle_cost);
+  }
+  return cost;
+}
+
+}  // namespace
+
+template <int Width>
+WideBvh<Width> collapse_to_wide(const Bvh2& binary) {
+  WideBvh<Width> wide;
+  WideCollapser<Width>(binary, wide).run();
+  return wide;
+}
+
+template <int Width>
+double wide_sah_cost(const WideBvh<Width>& bvh, float traversal_cost, float triangle_cost) {
+  if (bvh.nodes.empty()) return 0.0;
+  // The root's box is the union of its children's.
+  Aabb root;
+  const WideNode<Width>& node = bvh.nodes[0];
+  for (int slot = 0; slot < Width; ++slot) {
+    const Aabb child{{node.bounds[0][slot], node.bounds[1][slot], node.bounds[2][slot]},
+                     {node.bounds[3][slot], node.bounds[4][slot], node.bounds[5][slot]}};
+    if (!child.is_empty()) root.extend(child);
+  }
+  const double root_area = root.half_area();
+  if (!(root_area > 0)) return 0.0;
+  return sah_cost_of(bvh, 0, root, traversal_cost, triangle_cost) / root_area;
+}
+
+template WideBvh<4> collapse_to_wide<4>(const Bvh2&);
+template WideBvh<8> collapse_to_wide<8>(const Bvh2&);
+template double wide_sah_cost<4>(const WideBvh<4>&, float, float);
+template double wide_sah_cost<8>(const WideBvh<8>&, float, float);
+
+}  // namespace rtaccel::bvh

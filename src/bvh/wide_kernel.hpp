@@ -1,0 +1,441 @@
+// The wide-BVH traversal kernel: SIMD child-box tests, nearest-first
+// descent, four-triangle SIMD leaf tests. Included once per instruction set
+// inside its own namespace (wide_kernel_portable.cpp, wide_kernel_avx2.cpp),
+// so the two compilations never share a symbol; the headers it relies on are
+// included before that namespace opens, compiled for the baseline.
+//
+// Answers are the scalar structures' to the bit: the same slab test (Ize
+// 2013, with the same cull margins), the same watertight arithmetic in the
+// same order (lanes whose edge functions need the double path take the
+// scalar test), and the same preference among equal distances.
+#pragma once
+// (no includes: see above)
+
+#include "wide_simd.hpp"
+
+// Most pending children: each level of the tree pushes at most Width - 1.
+// The wide tree is no deeper than its BVH2 (max_depth <= 64) plus the few
+// levels that split a leaf too large for one reference.
+inline constexpr int kWideStackLevels = 96;
+
+template <int Width>
+struct BoxRay {
+  using F = typename Lanes<Width>::F;
+  F org_x, org_y, org_z, inv_x, inv_y, inv_z;
+  int near_x, near_y, near_z, far_x, far_y, far_z;  // rows of WideNode::bounds
+
+  [[gnu::always_inline]] explicit BoxRay(const Ray& ray) {
+    const BoxTestRay scalar(ray);  // the same reciprocals and octant
+    org_x = splat<F>(scalar.org.x), org_y = splat<F>(scalar.org.y), org_z = splat<F>(scalar.org.z);
+    inv_x = splat<F>(scalar.inv_dir.x), inv_y = splat<F>(scalar.inv_dir.y), inv_z = splat<F>(scalar.inv_dir.z);
+    near_x = scalar.near_x, near_y = scalar.near_y, near_z = scalar.near_z;
+    far_x = scalar.far_x, far_y = scalar.far_y, far_z = scalar.far_z;
+  }
+};
+
+// intersect_box of ray_box.hpp on every child at once; returns the mask of
+// children the interval [cull_tmin, cull_tmax] reaches, their entries in `entry`.
+//
+// Ize's margin makes the slab test conservative. For a ray with tmin >= 0
+// every entry is >= 0, and the margin is applied as one multiply on the
+// entry, entry * (1 - 2^-20) <= exit, instead of exit + |exit| * 2 gamma(3)
+// (an and, a multiply and an add on the critical path): rounding puts the
+// computed entry at most gamma(3) above the exact one and the computed exit
+// at most gamma(3) below, and 2^-20 exceeds 2 gamma(3) plus the multiply's
+// own rounding. Rays with tmin < 0 have negative entries, which that
+// product would raise, and keep the additive form.
+inline constexpr float kEntryShrink = 1.0f - 0x1p-20f;
+
+template <int Width, bool kNonNegativeEntry>
+[[gnu::always_inline]] inline unsigned intersect_children(const WideNode<Width>& node, const BoxRay<Width>& ray,
+                                                          typename Lanes<Width>::F cull_tmin,
+                                                          typename Lanes<Width>::F cull_tmax,
+                                                          typename Lanes<Width>::F& entry) {
+  using F = typename Lanes<Width>::F;
+  const F near_x = (load<F>(node.bounds[ray.near_x]) - ray.org_x) * ray.inv_x;
+  const F near_y = (load<F>(node.bounds[ray.near_y]) - ray.org_y) * ray.inv_y;
+  const F near_z = (load<F>(node.bounds[ray.near_z]) - ray.org_z) * ray.inv_z;
+  const F far_x = (load<F>(node.bounds[ray.far_x]) - ray.org_x) * ray.inv_x;
+  const F far_y = (load<F>(node.bounds[ray.far_y]) - ray.org_y) * ray.inv_y;
+  const F far_z = (load<F>(node.bounds[ray.far_z]) - ray.org_z) * ray.inv_z;
+  const F t_entry = max_keep(near_z, max_keep(near_y, max_keep(near_x, cull_tmin)));
+  const F t_exit = min_keep(far_z, min_keep(far_y, min_keep(far_x, cull_tmax)));
+  entry = t_entry;
+  if constexpr (kNonNegativeEntry) {
+    return mask_bits(t_entry * splat<F>(kEntryShrink) <= t_exit);
+  } else {
+    return mask_bits(t_entry <= t_exit + absolute(t_exit) * splat<F>(kRobustFarMargin));
+  }
+}
+
+// The watertight test's per-ray shear, splatted for four lanes.
+struct PackRay {
+  // Zeroed, not left uninitialized: GCC cannot see that prepare() always
+  // runs before the first use (-Wmaybe-uninitialized).
+  WatertightTest::RayData scalar{};
+  int kx = 0, ky = 0, kz = 0;
+  Float4 org_kx{}, org_ky{}, org_kz{}, shear_x{}, shear_y{}, scale_z{};
+
+  [[gnu::always_inline]] void prepare(const Ray& ray) {
+    scalar = WatertightTest::RayData(ray);
+    kx = scalar.kx, ky = scalar.ky, kz = scalar.kz;
+    org_kx = splat<Float4>(scalar.org[kx]);
+    org_ky = splat<Float4>(scalar.org[ky]);
+    org_kz = splat<Float4>(scalar.org[kz]);
+    shear_x = splat<Float4>(scalar.shear_x);
+    shear_y = splat<Float4>(scalar.shear_y);
+    scale_z = splat<Float4>(scalar.scale_z);
+  }
+};
+
+struct PackHits {
+  Float4 t, u, v;
+  unsigned hits;   // lanes the SIMD test accepted
+  unsigned exact;  // lanes that need WatertightTest's double path
+};
+
+[[gnu::always_inline]] inline Float4 load_row(const float (&row)[kPackWidth]) { return load<Float4>(row); }
+
+// WatertightTest::intersect on four triangles, operation for operation.
+[[gnu::always_inline]] inline PackHits intersect_pack_watertight(const TrianglePack& pack, const PackRay& ray,
+                                                                 float tmin, float tmax) {
+  const Int4 ids = load_int4(pack.id);
+  const Int4 valid = ids != Int4{-1, -1, -1, -1};  // kInvalidPrim marks an unused lane
+  const Float4 a_x = load_row(pack.v0[ray.kx]) - ray.org_kx, a_y = load_row(pack.v0[ray.ky]) - ray.org_ky,
+               a_z = load_row(pack.v0[ray.kz]) - ray.org_kz;
+  const Float4 b_x = load_row(pack.v1[ray.kx]) - ray.org_kx, b_y = load_row(pack.v1[ray.ky]) - ray.org_ky,
+               b_z = load_row(pack.v1[ray.kz]) - ray.org_kz;
+  const Float4 c_x = load_row(pack.v2[ray.kx]) - ray.org_kx, c_y = load_row(pack.v2[ray.ky]) - ray.org_ky,
+               c_z = load_row(pack.v2[ray.kz]) - ray.org_kz;
+  const Float4 ax = a_x - ray.shear_x * a_z, ay = a_y - ray.shear_y * a_z;
+  const Float4 bx = b_x - ray.shear_x * b_z, by = b_y - ray.shear_y * b_z;
+  const Float4 cx = c_x - ray.shear_x * c_z, cy = c_y - ray.shear_y * c_z;
+  const Float4 u = cx * by - cy * bx;
+  const Float4 v = ax * cy - ay * cx;
+  const Float4 w = bx * ay - by * ax;
+  // needs_exact: |weight| outside [2^-100, 2^100], or NaN.
+  const Float4 low = splat<Float4>(0x1p-100f), high = splat<Float4>(0x1p100f);
+  const Float4 abs_u = absolute(u), abs_v = absolute(v), abs_w = absolute(w);
+  const Int4 in_float = (abs_u >= low) & (abs_u <= high) & (abs_v >= low) & (abs_v <= high) & (abs_w >= low) &
+                        (abs_w <= high);
+  const Float4 zero = splat<Float4>(0.0f);
+  const Int4 mixed_signs = ((u < zero) | (v < zero) | (w < zero)) & ((u > zero) | (v > zero) | (w > zero));
+  const Float4 det = u + v + w;
+  const Float4 az = ray.scale_z * a_z, bz = ray.scale_z * b_z, cz = ray.scale_z * c_z;
+  const Float4 scaled_t = u * az + v * bz + w * cz;
+  const Float4 inv_det = splat<Float4>(1.0f) / det;
+  const Float4 t = scaled_t * inv_det;
+  const Int4 in_range = (t >= splat<Float4>(tmin)) & (t <= splat<Float4>(tmax));
+  PackHits result;
+  result.t = t;
+  result.u = v * inv_det;
+  result.v = w * inv_det;
+  result.hits = mask_bits(valid & in_float & ~mixed_signs & in_range);
+  result.exact = mask_bits(valid & ~in_float);
+  return result;
+}
+
+// The leaf tests, one per triangle test. Moller-Trumbore (not the default)
+// runs the scalar test per lane; watertight runs the SIMD one above.
+template <class Test>
+struct LeafTester;
+
+template <>
+struct LeafTester<WatertightTest> {
+  // Made at the first leaf: most incoherent rays of an open scene reach none.
+  const Ray& source;
+  mutable bool prepared = false;
+  mutable PackRay prepared_ray;
+  explicit LeafTester(const Ray& r) : source(r) {}
+  [[gnu::always_inline]] const PackRay& pack_ray() const {
+    if (!prepared) {
+      prepared_ray.prepare(source);
+      prepared = true;
+    }
+    return prepared_ray;
+  }
+
+  // Lowers tmax and sets hit on every preferred hit; true if there was one.
+  [[gnu::always_inline]] bool closest(const TrianglePack& pack, float tmin, float& tmax, Hit& hit) const {
+    const PackRay& ray = pack_ray();
+    const PackHits lanes = intersect_pack_watertight(pack, ray, tmin, tmax);
+    bool found = false;
+    for (unsigned bits = lanes.hits; bits != 0; bits &= bits - 1) {
+      const int lane = __builtin_ctz(bits);
+      const float t = lanes.t[lane];
+      if (t <= tmax && is_preferred_hit(t, pack.id[lane], tmax, hit.prim)) {
+        tmax = t;
+        hit = {t, pack.id[lane], lanes.u[lane], lanes.v[lane]};
+        found = true;
+      }
+    }
+    for (unsigned bits = lanes.exact; bits != 0; bits &= bits - 1) {
+      const int lane = __builtin_ctz(bits);
+      TriangleHit candidate;
+      if (WatertightTest::intersect(pack.vertices(lane), ray.scalar, tmin, tmax, candidate) &&
+          is_preferred_hit(candidate.t, pack.id[lane], tmax, hit.prim)) {
+        tmax = candidate.t;
+        hit = {candidate.t, pack.id[lane], candidate.u, candidate.v};
+        found = true;
+      }
+    }
+    return found;
+  }
+
+  [[gnu::always_inline]] bool any(const TrianglePack& pack, float tmin, float tmax) const {
+    const PackRay& ray = pack_ray();
+    const PackHits lanes = intersect_pack_watertight(pack, ray, tmin, tmax);
+    if (lanes.hits != 0) return true;
+    for (unsigned bits = lanes.exact; bits != 0; bits &= bits - 1) {
+      TriangleHit candidate;
+      if (WatertightTest::intersect(pack.vertices(__builtin_ctz(bits)), ray.scalar, tmin, tmax, candidate))
+        return true;
+    }
+    return false;
+  }
+};
+
+template <>
+struct LeafTester<MollerTrumboreTest> {
+  MollerTrumboreTest::RayData ray;
+  explicit LeafTester(const Ray& r) : ray(r) {}
+
+  bool closest(const TrianglePack& pack, float tmin, float& tmax, Hit& hit) const {
+    bool found = false;
+    for (int lane = 0; lane < kPackWidth; ++lane) {
+      TriangleHit candidate;
+      if (pack.id[lane] != kInvalidPrim &&
+          MollerTrumboreTest::intersect(pack.vertices(lane), ray, tmin, tmax, candidate) &&
+          is_preferred_hit(candidate.t, pack.id[lane], tmax, hit.prim)) {
+        tmax = candidate.t;
+        hit = {candidate.t, pack.id[lane], candidate.u, candidate.v};
+        found = true;
+      }
+    }
+    return found;
+  }
+  bool any(const TrianglePack& pack, float tmin, float tmax) const {
+    for (int lane = 0; lane < kPackWidth; ++lane) {
+      TriangleHit candidate;
+      if (pack.id[lane] != kInvalidPrim &&
+          MollerTrumboreTest::intersect(pack.vertices(lane), ray, tmin, tmax, candidate))
+        return true;
+    }
+    return false;
+  }
+};
+
+template <int Width>
+[[gnu::always_inline]] inline void prefetch_child(const WideBvh<Width>& bvh, std::uint32_t ref) {
+  if (ChildRef::is_leaf(ref)) {
+    prefetch_lines(&bvh.packs[ChildRef::first_pack(ref)], int(sizeof(TrianglePack)));
+  } else {
+    prefetch_lines(&bvh.nodes[ref], int(sizeof(WideNode<Width>)));
+  }
+}
+
+struct PendingChild {
+  std::uint32_t ref;
+  float entry;
+};
+
+// The children in `mask` (two or more) by descending entry, so that
+// hits[count - 1] is the nearest; returns count.
+template <int Width>
+[[gnu::always_inline]] inline int sort_by_entry(const WideNode<Width>& node, unsigned mask,
+                                                typename Lanes<Width>::F entry, PendingChild* hits) {
+  const int first = __builtin_ctz(mask);
+  mask &= mask - 1;
+  const int second = __builtin_ctz(mask);
+  mask &= mask - 1;
+  // Two children, the common case, without a loop.
+  PendingChild a{node.child[first], entry[first]}, b{node.child[second], entry[second]};
+  if (a.entry < b.entry) std::swap(a, b);
+  hits[0] = a;
+  hits[1] = b;
+  int count = 2;
+  for (; mask != 0; mask &= mask - 1) {
+    const int slot = __builtin_ctz(mask);
+    const PendingChild child{node.child[slot], entry[slot]};
+    int position = count++;
+    while (position > 0 && hits[position - 1].entry < child.entry) {
+      hits[position] = hits[position - 1];
+      --position;
+    }
+    hits[position] = child;
+  }
+  return count;
+}
+
+// Closest hit: children visited nearest entry first; pending ones carry their
+// entry distance and are dropped when a closer hit has been found.
+template <int Width, class Test, bool kNonNegativeEntry, class Counters>
+Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters) {
+  using F = typename Lanes<Width>::F;
+  const TraceableRay traced(input);
+  const Ray& ray = traced.ray;
+  Hit hit;
+  if (bvh.nodes.empty() || is_degenerate_ray(ray)) return hit;
+  const BoxRay<Width> box_ray(ray);
+  const LeafTester<Test> leaf_tester(ray);
+  float tmax = ray.tmax;
+  const F cull_tmin = splat<F>(widen_lower(ray.tmin));
+  float cull_tmax = widen_upper(tmax);
+
+  PendingChild stack[kWideStackLevels * (Width - 1) + 1];
+  int stack_size = 0;
+  std::uint32_t ref = 0;
+  for (;;) {
+    if (!ChildRef::is_leaf(ref)) {
+      counters.visit_node();
+      const WideNode<Width>& node = bvh.nodes[ref];
+      F entry;
+      const unsigned mask =
+          intersect_children<Width, kNonNegativeEntry>(node, box_ray, cull_tmin, splat<F>(cull_tmax), entry);
+      if (mask != 0) {
+        const int first = __builtin_ctz(mask);
+        const unsigned rest = mask & (mask - 1);
+        if (rest == 0) {
+          ref = node.child[first];
+          continue;
+        }
+        if ((rest & (rest - 1)) == 0) {  // two: push the farther, descend into the nearer
+          const int second = __builtin_ctz(rest);
+          const float first_entry = entry[first], second_entry = entry[second];
+          const bool second_nearer = second_entry < first_entry;
+          const std::uint32_t near_ref = second_nearer ? node.child[second] : node.child[first];
+          const std::uint32_t far_ref = second_nearer ? node.child[first] : node.child[second];
+          stack[stack_size].ref = far_ref;
+          stack[stack_size].entry = second_nearer ? first_entry : second_entry;
+          ++stack_size;
+          prefetch_child(bvh, far_ref);
+          ref = near_ref;
+          continue;
+        }
+        // More: push all but the nearest, farthest first.
+        PendingChild hits[Width];
+        const int count = sort_by_entry<Width>(node, mask, entry, hits);
+        for (int i = 0; i < count - 1; ++i) {
+          stack[stack_size + i].ref = hits[i].ref;
+          stack[stack_size + i].entry = hits[i].entry;
+          prefetch_child(bvh, hits[i].ref);
+        }
+        stack_size += count - 1;
+        ref = hits[count - 1].ref;
+        continue;
+      }
+    } else {
+      const std::uint32_t first_pack = ChildRef::first_pack(ref), packs = ChildRef::pack_count(ref);
+      bool found = false;
+      for (std::uint32_t p = 0; p < packs; ++p) {
+        counters.test_triangles(kPackWidth);
+        found |= leaf_tester.closest(bvh.packs[first_pack + p], ray.tmin, tmax, hit);
+      }
+      if (found) cull_tmax = widen_upper(tmax);
+    }
+    for (;;) {
+      if (stack_size == 0) {
+        hit.t = traced.to_caller_t(hit.t);
+        return hit;
+      }
+      const PendingChild pending = stack[--stack_size];
+      if (pending.entry <= cull_tmax) {
+        ref = pending.ref;
+        break;
+      }
+    }
+  }
+}
+
+// Any hit: the first triangle found ends the walk. Children are still taken
+// nearest first: the occluder of a shadow ray is most often near its origin.
+template <int Width, class Test, bool kNonNegativeEntry>
+bool walk_any(const WideBvh<Width>& bvh, const Ray& input) {
+  using F = typename Lanes<Width>::F;
+  const TraceableRay traced(input);
+  const Ray& ray = traced.ray;
+  if (bvh.nodes.empty() || is_degenerate_ray(ray)) return false;
+  const BoxRay<Width> box_ray(ray);
+  const LeafTester<Test> leaf_tester(ray);
+  const F cull_tmin = splat<F>(widen_lower(ray.tmin));
+  const F cull_tmax = splat<F>(widen_upper(ray.tmax));
+
+  std::uint32_t stack[kWideStackLevels * (Width - 1) + 1];
+  int stack_size = 0;
+  std::uint32_t ref = 0;
+  for (;;) {
+    if (!ChildRef::is_leaf(ref)) {
+      const WideNode<Width>& node = bvh.nodes[ref];
+      F entry;
+      const unsigned mask = intersect_children<Width, kNonNegativeEntry>(node, box_ray, cull_tmin, cull_tmax, entry);
+      if (mask != 0) {
+        if ((mask & (mask - 1)) == 0) {
+          ref = node.child[__builtin_ctz(mask)];
+          continue;
+        }
+        PendingChild hits[Width];
+        const int count = sort_by_entry<Width>(node, mask, entry, hits);
+        for (int i = 0; i < count - 1; ++i) {
+          stack[stack_size + i] = hits[i].ref;
+          prefetch_child(bvh, hits[i].ref);
+        }
+        stack_size += count - 1;
+        ref = hits[count - 1].ref;
+        continue;
+      }
+    } else {
+      const std::uint32_t first_pack = ChildRef::first_pack(ref), packs = ChildRef::pack_count(ref);
+      for (std::uint32_t p = 0; p < packs; ++p)
+        if (leaf_tester.any(bvh.packs[first_pack + p], ray.tmin, ray.tmax)) return true;
+    }
+    if (stack_size == 0) return false;
+    ref = stack[--stack_size];
+  }
+}
+
+// TraceableRay keeps the sign of tmin (it scales by a power of two and
+// clamps), so the input's sign picks the walk; a NaN tmin takes the general
+// one, which rejects the ray.
+template <int Width, class Test, class Counters>
+Hit trace_closest(const WideBvh<Width>& bvh, const Ray& ray, Counters& counters) {
+  return ray.tmin >= 0.0f ? walk_closest<Width, Test, true>(bvh, ray, counters)
+                          : walk_closest<Width, Test, false>(bvh, ray, counters);
+}
+template <int Width, class Test>
+bool trace_any(const WideBvh<Width>& bvh, const Ray& ray) {
+  return ray.tmin >= 0.0f ? walk_any<Width, Test, true>(bvh, ray) : walk_any<Width, Test, false>(bvh, ray);
+}
+
+// The batch entry points each instruction set exports (wide_kernels.hpp).
+template <int Width>
+void intersect_rays(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays, Hit* hits, std::size_t count) {
+  NoTraversalCounters counters;
+  if (test == TriangleTest::moller_trumbore) {
+    for (std::size_t i = 0; i < count; ++i) hits[i] = trace_closest<Width, MollerTrumboreTest>(bvh, rays[i], counters);
+  } else {
+    for (std::size_t i = 0; i < count; ++i) hits[i] = trace_closest<Width, WatertightTest>(bvh, rays[i], counters);
+  }
+}
+
+template <int Width>
+void intersect_rays_counting(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays, Hit* hits,
+                             RayCost* costs, std::size_t count) {
+  for (std::size_t i = 0; i < count; ++i) {
+    TraversalCounters counters;
+    hits[i] = test == TriangleTest::moller_trumbore
+                  ? trace_closest<Width, MollerTrumboreTest>(bvh, rays[i], counters)
+                  : trace_closest<Width, WatertightTest>(bvh, rays[i], counters);
+    costs[i] = {static_cast<std::uint32_t>(counters.nodes_visited),
+                static_cast<std::uint32_t>(counters.triangles_tested)};
+  }
+}
+
+template <int Width>
+void occluded_rays(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays, std::uint8_t* occluded,
+                   std::size_t count) {
+  if (test == TriangleTest::moller_trumbore) {
+    for (std::size_t i = 0; i < count; ++i) occluded[i] = trace_any<Width, MollerTrumboreTest>(bvh, rays[i]);
+  } else {
+    for (std::size_t i = 0; i < count; ++i) occluded[i] = trace_any<Width, WatertightTest>(bvh, rays[i]);
+  }
+}

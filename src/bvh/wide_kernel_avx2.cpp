@@ -1,0 +1,51 @@
+// The wide-BVH kernel compiled for AVX2, chosen at run time where the CPU
+// has it (resolve_wide_isa). Only this file's functions are compiled for
+// AVX2: the headers are included first, for the baseline, and the kernel
+// lives in its own namespace, so no inline function the baseline code may
+// call is ever replaced by an AVX2 copy. AVX2 without FMA: the answers must
+// match the scalar code's to the bit.
+#include "wide_kernel_includes.hpp"
+
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+
+#define RTACCEL_KERNEL_AVX2 1
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#else
+#pragma GCC push_options
+#pragma GCC target("avx2")
+#endif
+
+namespace rtaccel::bvh::wide_avx2 {
+
+#include "wide_kernel.hpp"
+
+bool compiled() { return true; }
+template <int Width>
+WideKernels<Width> kernels() {
+  return {&intersect_rays<Width>, &intersect_rays_counting<Width>, &occluded_rays<Width>};
+}
+template WideKernels<4> kernels<4>();
+template WideKernels<8> kernels<8>();
+
+}  // namespace rtaccel::bvh::wide_avx2
+
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
+#pragma GCC pop_options
+#endif
+
+#else
+
+namespace rtaccel::bvh::wide_avx2 {
+bool compiled() { return false; }
+template <int Width>
+WideKernels<Width> kernels() {
+  return wide_portable::kernels<Width>();
+}
+template WideKernels<4> kernels<4>();
+template WideKernels<8> kernels<8>();
+}  // namespace rtaccel::bvh::wide_avx2
+
+#endif

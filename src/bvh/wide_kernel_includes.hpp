@@ -1,0 +1,19 @@
+// What wide_kernel.hpp uses, included (and so compiled for the baseline)
+// before a kernel translation unit opens its instruction-set namespace.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <utility>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
+#include "rtaccel/accelerator.hpp"
+#include "rtaccel/bvh/traverse.hpp"
+#include "rtaccel/bvh/wide_bvh.hpp"
+#include "rtaccel/ray_box.hpp"
+#include "rtaccel/triangle.hpp"
+#include "wide_kernels.hpp"

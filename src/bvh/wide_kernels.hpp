@@ -1,0 +1,37 @@
+// The wide-BVH kernels each instruction set exports: batch loops over a
+// range of rays, so that a batch crosses into the chosen kernel once.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "rtaccel/accelerator.hpp"
+#include "rtaccel/bvh/wide_bvh.hpp"
+
+namespace rtaccel::bvh {
+
+template <int Width>
+struct WideKernels {
+  void (*intersect)(const WideBvh<Width>&, TriangleTest, const Ray*, Hit*, std::size_t);
+  void (*intersect_counting)(const WideBvh<Width>&, TriangleTest, const Ray*, Hit*, RayCost*, std::size_t);
+  void (*occluded)(const WideBvh<Width>&, TriangleTest, const Ray*, std::uint8_t*, std::size_t);
+};
+
+namespace wide_portable {
+template <int Width>
+WideKernels<Width> kernels();
+}
+namespace wide_avx2 {
+// False where the build has no AVX2 kernel (not x86-64, or a compiler
+// without the target attribute).
+bool compiled();
+template <int Width>
+WideKernels<Width> kernels();
+}  // namespace wide_avx2
+
+template <int Width>
+WideKernels<Width> wide_kernels(WideIsa isa) {
+  return isa == WideIsa::avx2 ? wide_avx2::kernels<Width>() : wide_portable::kernels<Width>();
+}
+
+}  // namespace rtaccel::bvh

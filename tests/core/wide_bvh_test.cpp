@@ -1,0 +1,257 @@
+// bvh4 / bvh8: the collapse's invariants checked against the mesh itself,
+// and both SIMD kernels (portable and, where the CPU has it, AVX2) against
+// the naive reference, bit for bit. The suite-wide agreement, leak and
+// degenerate-input tests cover the default kernel through accelerator_names().
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "rtaccel/bvh/binned_sah_builder.hpp"
+#include "rtaccel/bvh/wide_bvh.hpp"
+#include "rtaccel/gen/ray_generators.hpp"
+#include "rtaccel/gen/scene_generators.hpp"
+#include "rtaccel/naive/naive.hpp"
+#include "test_support.hpp"
+
+namespace rtaccel {
+namespace {
+
+using bvh::ChildRef;
+using bvh::TrianglePack;
+using bvh::WideBvh;
+using bvh::WideNode;
+
+Aabb child_box(const float (&bounds)[6][8], int slot) {
+  return {{bounds[0][slot], bounds[1][slot], bounds[2][slot]}, {bounds[3][slot], bounds[4][slot], bounds[5][slot]}};
+}
+Aabb child_box(const float (&bounds)[6][4], int slot) {
+  return {{bounds[0][slot], bounds[1][slot], bounds[2][slot]}, {bounds[3][slot], bounds[4][slot], bounds[5][slot]}};
+}
+
+bool contains(const Aabb& box, Vec3f point) {
+  return point.x >= box.min.x && point.x <= box.max.x && point.y >= box.min.y && point.y <= box.max.y &&
+         point.z >= box.min.z && point.z <= box.max.z;
+}
+
+// Walks the tree: every triangle lies inside every box above it, each node
+// is reached once, and the leaves hold each valid triangle exactly once.
+template <int Width>
+void check_subtree(const WideBvh<Width>& wide, std::uint32_t ref, const std::vector<Aabb>& enclosing,
+                   const TriangleMesh& mesh, std::vector<int>& seen_triangles, std::vector<int>& seen_nodes) {
+  if (ChildRef::is_leaf(ref)) {
+    ASSERT_LE(ChildRef::first_pack(ref) + ChildRef::pack_count(ref), wide.packs.size());
+    for (std::uint32_t p = 0; p < ChildRef::pack_count(ref); ++p) {
+      const TrianglePack& pack = wide.packs[ChildRef::first_pack(ref) + p];
+      for (int lane = 0; lane < bvh::kPackWidth; ++lane) {
+        if (pack.id[lane] == kInvalidPrim) continue;
+        ASSERT_LT(pack.id[lane], mesh.triangle_count());
+        ++seen_triangles[pack.id[lane]];
+        const TriangleVertices stored = pack.vertices(lane), original = mesh.vertices(pack.id[lane]);
+        EXPECT_EQ(stored.v0, original.v0);
+        EXPECT_EQ(stored.v1, original.v1);
+        EXPECT_EQ(stored.v2, original.v2);
+        for (const Aabb& box : enclosing)
+          for (Vec3f vertex : {stored.v0, stored.v1, stored.v2}) ASSERT_TRUE(contains(box, vertex));
+      }
+    }
+    return;
+  }
+  ASSERT_LT(ref, wide.nodes.size());
+  ++seen_nodes[ref];
+  const WideNode<Width>& node = wide.nodes[ref];
+  for (int slot = 0; slot < Width; ++slot) {
+    const Aabb box = child_box(node.bounds, slot);
+    if (box.is_empty()) continue;
+    if (!ChildRef::is_leaf(node.child[slot])) {
+      EXPECT_GT(node.child[slot], ref) << "depth-first order";
+    }
+    std::vector<Aabb> below = enclosing;
+    below.push_back(box);
+    check_subtree(wide, node.child[slot], below, mesh, seen_triangles, seen_nodes);
+  }
+}
+
+// oversized_leaves: the BVH2 has leaves beyond one reference's 16 packs,
+// which the collapse nests under extra levels.
+template <int Width>
+void check_invariants(const TriangleMesh& mesh, const BuildOptions& options, bool oversized_leaves = false) {
+  const bvh::Bvh2 binary = bvh::BinnedSahBuilder(options).build(mesh);
+  const WideBvh<Width> wide = bvh::collapse_to_wide<Width>(binary);
+  const MeshValidation validation = mesh.validate();
+  if (validation.valid == 0) {
+    EXPECT_TRUE(wide.nodes.empty());
+    return;
+  }
+  ASSERT_FALSE(wide.nodes.empty());
+  std::vector<int> seen_triangles(mesh.triangle_count(), 0), seen_nodes(wide.nodes.size(), 0);
+  check_subtree(wide, 0, {}, mesh, seen_triangles, seen_nodes);
+  for (std::size_t i = 0; i < mesh.triangle_count(); ++i)
+    EXPECT_EQ(seen_triangles[i], validation.flags[i] == TriangleFlag::valid ? 1 : 0) << "triangle " << i;
+  EXPECT_TRUE(std::all_of(seen_nodes.begin(), seen_nodes.end(), [](int n) { return n == 1; }));
+  EXPECT_EQ(wide.triangle_references, validation.valid);
+  // Collapsing never deepens the tree, except to split oversized leaves.
+  const bvh::Bvh2Shape shape = bvh::measure_shape(binary, 1.0f, 1.0f);
+  if (oversized_leaves) {
+    EXPECT_GT(wide.max_depth, shape.max_depth + 1);
+  } else {
+    EXPECT_LE(wide.max_depth, shape.max_depth + 1);
+  }
+}
+
+TEST(WideBvhCollapse, InvariantsOnGeneratedScenes) {
+  BuildOptions options;
+  for (const TriangleMesh& mesh : {gen::uniform_triangles(3000, 1), gen::clustered_triangles(3000, 2)}) {
+    check_invariants<4>(mesh, options);
+    check_invariants<8>(mesh, options);
+  }
+}
+
+TEST(WideBvhCollapse, OversizedLeavesBecomeSubtrees) {
+  // max_depth 1: the BVH2 has leaves of about 1,500 triangles, beyond one
+  // leaf reference's 16 packs, so the collapse nests nodes over slices.
+  BuildOptions options;
+  options.max_depth = 1;
+  const TriangleMesh mesh = gen::uniform_triangles(3000, 3);
+  check_invariants<4>(mesh, options, true);
+  check_invariants<8>(mesh, options, true);
+  // And they trace like naive.
+  for (const char* name : {"bvh4", "bvh8"}) {
+    options.accel = name;
+    const auto structure = make_accelerator(mesh, options);
+    const auto reference = naive::TriangleList::build(mesh);
+    for (int i = 0; i < 200; ++i) {
+      const float x = float(i % 20) / 20.0f + 0.01f, y = float(i / 20) / 10.0f + 0.02f;
+      const Ray ray = test::make_ray({x, y, -1.0f}, {0.01f, 0.02f, 1.0f});
+      const Hit want = reference.intersect<WatertightTest>(ray);
+      const Hit got = test::trace_closest(*structure, {ray})[0];
+      EXPECT_EQ(got.prim, want.prim) << name << " ray " << i;
+      EXPECT_EQ(got.t, want.t) << name << " ray " << i;
+    }
+  }
+}
+
+TEST(WideBvhCollapse, TinyAndEmptyMeshes) {
+  BuildOptions options;
+  check_invariants<8>(TriangleMesh{}, options);
+  TriangleMesh one;
+  one.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  one.indices = {{0, 1, 2}};
+  check_invariants<8>(one, options);
+  check_invariants<4>(test::make_cube(-1, 1), options);
+}
+
+struct KernelCase {
+  std::string accel;
+  std::string isa;
+  TriangleTest test;
+};
+
+std::string kernel_case_name(const KernelCase& c) {
+  std::string name = c.accel + "_" + c.isa + (c.test == TriangleTest::watertight ? "" : "_moller_trumbore");
+  return name;
+}
+
+std::vector<KernelCase> kernel_cases() {
+  std::vector<KernelCase> cases;
+  for (const char* accel : {"bvh4", "bvh8"})
+    for (const char* isa : {"portable", "avx2"})
+      for (TriangleTest test : {TriangleTest::watertight, TriangleTest::moller_trumbore})
+        cases.push_back({accel, isa, test});
+  return cases;
+}
+
+class WideKernel : public ::testing::TestWithParam<KernelCase> {};
+
+// Each kernel answers exactly as naive does: the same triangle, distance
+// and barycentrics (closest), the same occlusion (any), on every ray kind.
+TEST_P(WideKernel, AgreesWithNaiveBitForBit) {
+  const KernelCase kernel = GetParam();
+  if (kernel.isa == "avx2" && !bvh::cpu_has_avx2()) GTEST_SKIP() << "no AVX2 on this CPU or build";
+  for (const TriangleMesh& mesh : {gen::clustered_triangles(3000, 5), gen::uniform_triangles(3000, 6)}) {
+    BuildOptions options;
+    options.accel = kernel.accel;
+    options.wide_isa = kernel.isa;
+    options.triangle_test = kernel.test;
+    options.threads = 1;
+    const auto accel = make_accelerator(mesh, options);
+    EXPECT_EQ(accel->stats().simd, kernel.isa);
+    const auto reference = naive::TriangleList::build(mesh);
+    const auto generator = test::build(mesh, "bvh-sah");
+    gen::RayOptions ray_options;
+    ray_options.width = 40;
+    ray_options.height = 40;
+    for (gen::RayKind kind : {gen::RayKind::primary, gen::RayKind::diffuse, gen::RayKind::shadow, gen::RayKind::random}) {
+      const std::vector<Ray> rays = gen::generate_rays(kind, mesh, *generator, ray_options);
+      const std::vector<Hit> hits = test::trace_closest(*accel, rays);
+      const std::vector<std::uint8_t> occluded = test::trace_any(*accel, rays);
+      std::size_t mismatches = 0, reference_hits = 0;
+      for (std::size_t i = 0; i < rays.size(); ++i) {
+        const Hit want = kernel.test == TriangleTest::watertight ? reference.intersect<WatertightTest>(rays[i])
+                                                                 : reference.intersect<MollerTrumboreTest>(rays[i]);
+        reference_hits += want.is_hit();
+        const bool same = want.prim == hits[i].prim && want.t == hits[i].t && want.u == hits[i].u && want.v == hits[i].v;
+        if (!same && ++mismatches <= 5)
+          ADD_FAILURE() << gen::to_string(kind) << " ray " << i << ": prim " << hits[i].prim << " t " << hits[i].t
+                        << " vs naive prim " << want.prim << " t " << want.t;
+        EXPECT_EQ(occluded[i] == 1, want.is_hit()) << gen::to_string(kind) << " ray " << i;
+      }
+      if (kind != gen::RayKind::shadow) {
+        EXPECT_GT(reference_hits, rays.size() / 100) << gen::to_string(kind);
+      }
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryKernel, WideKernel, ::testing::ValuesIn(kernel_cases()),
+                         [](const auto& test_info) { return kernel_case_name(test_info.param); });
+
+// The double-path lanes: a ray exactly along the shared edge of two
+// triangles (edge function exactly zero) must hit one of them, and the same
+// one naive picks, in every kernel.
+TEST(WideKernelEdges, RayAlongASharedEdgeHitsLikeNaive) {
+  TriangleMesh mesh;
+  test::add_square_z(mesh, 0, 0, 1, 1, 0);  // two triangles sharing the diagonal (0,0)-(1,1)
+  const auto reference = naive::TriangleList::build(mesh);
+  const Ray ray = test::make_ray({0.25f, 0.25f, 1.0f}, {0, 0, -1});
+  const Hit want = reference.intersect<WatertightTest>(ray);
+  ASSERT_TRUE(want.is_hit());
+  for (const char* accel : {"bvh4", "bvh8"}) {
+    for (const char* isa : {"portable", "avx2"}) {
+      if (std::string(isa) == "avx2" && !bvh::cpu_has_avx2()) continue;
+      BuildOptions options;
+      options.accel = accel;
+      options.wide_isa = isa;
+      const auto structure = make_accelerator(mesh, options);
+      const std::vector<Hit> hits = test::trace_closest(*structure, {ray});
+      EXPECT_EQ(hits[0].prim, want.prim) << accel << " " << isa;
+      EXPECT_EQ(hits[0].t, want.t) << accel << " " << isa;
+    }
+  }
+}
+
+TEST(WideKernelOptions, UnknownIsaIsRejected) {
+  BuildOptions options;
+  options.accel = "bvh8";
+  options.wide_isa = "avx9";
+  EXPECT_THROW(make_accelerator(test::make_cube(0, 1), options), InvalidOptions);
+}
+
+TEST(WideKernelOptions, StatsDescribeTheLayout) {
+  const TriangleMesh mesh = gen::uniform_triangles(2000, 9);
+  for (const auto& [name, node_bytes] : {std::pair<const char*, std::size_t>{"bvh4", 128}, {"bvh8", 256}}) {
+    const AccelStats stats = test::build(mesh, name)->stats();
+    EXPECT_EQ(stats.bytes_per_node, node_bytes) << name;
+    EXPECT_EQ(stats.node_bytes, stats.nodes * node_bytes) << name;
+    EXPECT_EQ(stats.valid_triangles, 2000u) << name;
+    // 144 bytes of vertices and 16 of ids per pack of four.
+    EXPECT_EQ(stats.triangle_bytes / 144, stats.index_bytes / 16) << name;
+    EXPECT_GE(stats.triangle_bytes / 144 * 4, 2000u) << name;
+    EXPECT_GT(stats.sah_cost, 0.0) << name;
+    EXPECT_FALSE(stats.simd.empty()) << name;
+  }
+}
+
+}  // namespace
+}  // namespace rtaccel
