@@ -8,6 +8,7 @@
 #include "bench/bench.hpp"
 #include "rtaccel/gen/procedural_mesh.hpp"
 #include "rtaccel/gen/scene_generators.hpp"
+#include "rtaccel/gen/subdivided_mesh.hpp"
 
 namespace rtaccel::bench {
 
@@ -44,10 +45,16 @@ std::vector<std::string> default_scenes(bool quick, const std::filesystem::path&
 
 TriangleMesh load_scene(const std::string& spec) {
   if (gen::is_procedural_mesh_spec(spec)) return gen::procedural_mesh(spec);
+  if (gen::is_subdivided_mesh_spec(spec)) return gen::subdivided_mesh(spec);
   return gen::load_mesh(spec);
 }
 
 std::string scene_file_name(const std::string& spec) {
+  // "subdivided:2:cache/meshes/bunny00.off" -> "bunny00-x16".
+  if (gen::is_subdivided_mesh_spec(spec)) {
+    const gen::SubdividedMeshSpec parsed = gen::parse_subdivided_mesh_spec(spec);
+    return scene_file_name(parsed.file) + "-x" + std::to_string(std::size_t{1} << (2 * parsed.levels));
+  }
   std::string base = spec;
   const bool generated = gen::is_scene_spec(spec) || gen::is_procedural_mesh_spec(spec);
   if (!generated) base = std::filesystem::path(spec).stem().string();

@@ -16,6 +16,7 @@ add_library(rtaccel_io
   gen/scene_generators.cpp
   gen/ray_generators.cpp
   gen/procedural_mesh.cpp
+  gen/subdivided_mesh.cpp
 )
 add_library(rtaccel::io ALIAS rtaccel_io)
 set_target_properties(rtaccel_io PROPERTIES EXPORT_NAME io)

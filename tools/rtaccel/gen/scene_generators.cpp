@@ -12,6 +12,7 @@
 
 #include "rtaccel/gen/procedural_mesh.hpp"
 #include "rtaccel/gen/random.hpp"
+#include "rtaccel/gen/subdivided_mesh.hpp"
 #include "rtaccel/io/mesh_import.hpp"
 
 namespace rtaccel::gen {
@@ -194,11 +195,12 @@ TriangleMesh clustered_triangles(std::size_t count, std::uint64_t seed) {
 bool is_scene_spec(const std::string& spec) {
   const std::string_view text(spec);
   return text.starts_with(kUniformPrefix) || text.starts_with(kClusteredPrefix) ||
-         is_procedural_mesh_spec(spec);
+         is_procedural_mesh_spec(spec) || is_subdivided_mesh_spec(spec);
 }
 
 TriangleMesh load_mesh(const std::string& spec_or_path) {
   if (is_procedural_mesh_spec(spec_or_path)) return procedural_mesh(spec_or_path);
+  if (is_subdivided_mesh_spec(spec_or_path)) return subdivided_mesh(spec_or_path);
   if (!is_scene_spec(spec_or_path)) return io::import_mesh(spec_or_path);
   const SceneSpec spec = parse_spec(spec_or_path);
   switch (spec.kind) {
