@@ -32,8 +32,8 @@ Json stats_json(const AccelStats& stats) {
   if (stats.cells_per_axis[0] > 0) {
     json["cells_per_axis"] = stats.cells_per_axis;
     json["empty_cell_fraction"] = stats.empty_cell_fraction;
-    json["references_per_triangle"] = stats.references_per_triangle;
   }
+  if (stats.references_per_triangle > 0) json["references_per_triangle"] = stats.references_per_triangle;
   return json;
 }
 

@@ -32,9 +32,10 @@ std::string cost_kind(const std::vector<std::string>& kinds) {
 }
 
 Table structure_table(const Json& scene) {
-  Table table{{"accel", "build ms", "nodes", "leaves", "depth", "MB", "B/tri", "SAH cost"},
-              {false, true, true, true, true, true, true, true},
+  Table table{{"accel", "build ms", "Mtris/s", "nodes", "leaves", "depth", "MB", "B/tri", "SAH cost"},
+              {false, true, true, true, true, true, true, true, true},
               {}};
+  const double triangles = number_or_zero(scene["triangles"]);
   for (const Json& entry : scene["results"]) {
     const Json& stats = entry["stats"];
     const bool external = entry["implementation"] != "rtaccel";
@@ -43,6 +44,7 @@ Table structure_table(const Json& scene) {
     table.rows.push_back({
         display_name(entry),
         significant(number_or_zero(entry["build_ms"])),
+        number_or_zero(entry["build_ms"]) > 0 ? significant(triangles / number_or_zero(entry["build_ms"]) / 1e3) : "-",
         has_nodes ? with_commas(stats["nodes"].get<std::uint64_t>()) : "-",
         has_nodes ? with_commas(stats["leaves"].get<std::uint64_t>()) : "-",
         has_nodes && !grid ? std::to_string(stats["max_depth"].get<unsigned>()) : "-",

@@ -5,9 +5,11 @@ add_library(rtaccel
   accelerator.cpp
   naive/naive_accelerator.cpp
   bvh/median_builder.cpp
+  bvh/parallel_build.cpp
   bvh/binned_sah_builder.cpp
   bvh/sweep_sah_builder.cpp
   bvh/spatial_split_builder.cpp
+  bvh/spatial_split_binning.cpp
   bvh/bvh2.cpp
   bvh/bvh2_accelerator.cpp
   bvh/wide_bvh.cpp

@@ -20,7 +20,7 @@
 namespace rtaccel {
 
 struct BuildOptions {
-  std::string accel = "bvh-sah";  // see accelerator_names()
+  std::string accel = "bvh8";  // see accelerator_names(); the fastest tracer by default
   unsigned threads = 0;           // 0: all hardware threads
   // Every structure runs either test; watertight is the default because a ray
   // through a shared edge must not leak, and its cost is within noise (see

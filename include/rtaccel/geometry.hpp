@@ -107,8 +107,12 @@ static_assert(offsetof(Hit, u) == 8 && offsetof(Hit, v) == 12);
 // direction component (org + t * dir is then infinite or NaN for every t),
 // or an empty t-interval.
 inline bool is_degenerate_ray(const Ray& ray) {
-  return !is_finite(ray.org) || !is_finite(ray.dir) || std::isnan(ray.tmin) || std::isnan(ray.tmax) ||
-         !(ray.tmin <= ray.tmax);
+  // Every query pays for this test, so it is branch-free: x - x is 0 for a
+  // finite x and NaN for an infinite or NaN one, so the sum of the six is 0
+  // exactly when every component is finite.
+  const float finite_sum = ((ray.org.x - ray.org.x) + (ray.org.y - ray.org.y)) + (ray.org.z - ray.org.z) +
+                           ((ray.dir.x - ray.dir.x) + (ray.dir.y - ray.dir.y)) + (ray.dir.z - ray.dir.z);
+  return !(finite_sum == 0.0f) | !(ray.tmin <= ray.tmax);  // NaN in tmin or tmax fails the comparison
 }
 
 // The ray every structure actually traces, so that all of them (naive

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 #include <limits>
 
 #include "rtaccel/bvh/top_down_builder.hpp"
@@ -13,9 +16,110 @@ namespace {
 
 constexpr unsigned kMaxBins = 64;
 
+// Four floats in one register (GCC/Clang vector extensions: SSE on x86-64,
+// NEON on ARM, scalar code elsewhere). A bin's box is two of them, lanes
+// x, y, z and one unused; the same min and max per lane as Aabb::extend.
+using Lanes = float __attribute__((vector_size(16)));
+using IntLanes = std::int32_t __attribute__((vector_size(16)));
+
+inline Lanes lanes_min(Lanes a, Lanes b) { return b < a ? b : a; }
+inline Lanes lanes_max(Lanes a, Lanes b) { return a < b ? b : a; }
+// Four floats starting at a member of a primitive: a box corner or the
+// centroid and the next member's bits in the unused lane (it never reaches
+// a result). Read through memcpy of the primitive's bytes: it is trivially
+// copyable and the 16 bytes stay inside it.
+inline Lanes load_lanes(const BuildPrimitive& primitive, std::size_t offset) {
+  Lanes lanes;
+  std::memcpy(&lanes, reinterpret_cast<const unsigned char*>(&primitive) + offset, sizeof(lanes));
+  return lanes;
+}
+constexpr std::size_t kMinOffset = offsetof(BuildPrimitive, bounds) + offsetof(Aabb, min);
+constexpr std::size_t kMaxOffset = offsetof(BuildPrimitive, bounds) + offsetof(Aabb, max);
+constexpr std::size_t kCentroidOffset = offsetof(BuildPrimitive, centroid);
+static_assert(kMinOffset + 16 <= sizeof(BuildPrimitive) && kMaxOffset + 16 <= sizeof(BuildPrimitive) &&
+              kCentroidOffset + 16 <= sizeof(BuildPrimitive));
+
 struct Bin {
-  Aabb bounds;
-  std::size_t count = 0;
+  Lanes min, max;
+  Aabb bounds() const { return {{min[0], min[1], min[2]}, {max[0], max[1], max[2]}}; }
+};
+
+// Maps a centroid to its bin on each axis. Halved before the subtraction, so
+// that centroids spread over more than FLT_MAX (near -FLT_MAX and +FLT_MAX)
+// still give a finite k: bin = floor((c / 2 - origin / 2) * scale), clamped.
+struct Binning {
+  Lanes half_origin{}, scale{};  // scale 0: the axis cannot split, all in bin 0
+  std::array<bool, 3> splittable{};
+  unsigned bins = 0;
+
+  unsigned bin_of(int axis, float coordinate) const {
+    const float k = (coordinate * 0.5f - half_origin[axis]) * scale[axis];
+    // k is finite and >= 0 (coordinate >= origin, scale finite); clamp the top.
+    return std::min(bins - 1, static_cast<unsigned>(k));
+  }
+  // bin_of on all three axes at once, the same float operations lane by
+  // lane (k < 2^31, so the signed conversion equals the unsigned one).
+  IntLanes bins_of(const BuildPrimitive& primitive) const {
+    const Lanes k = (load_lanes(primitive, kCentroidOffset) * 0.5f - half_origin) * scale;
+    const IntLanes bin = __builtin_convertvector(k, IntLanes);
+    const IntLanes top = IntLanes{} + std::int32_t(bins - 1);
+    return bin < top ? bin : top;
+  }
+};
+
+// Half the surface area of a non-empty box held in lanes: the same
+// operations in the same order as Aabb::half_area, so the same float.
+inline float half_area(const Lanes& min, const Lanes& max) {
+  const Lanes e = max - min;
+  return e[0] * e[1] + e[1] * e[2] + e[2] * e[0];
+}
+
+// The bins of one node on all three axes, filled in one pass over its
+// primitives. Counts and box unions are exact, so bins filled in chunks and
+// merged equal the bins filled serially: the split is the same for every
+// thread count. A bin holds data only where its bit in `occupied` is set, so
+// a node's bins need no reset, and the evaluation visits the occupied ones.
+struct NodeBins {
+  std::array<std::array<Bin, kMaxBins>, 3> axis;
+  std::array<std::array<std::uint32_t, kMaxBins>, 3> count;
+  std::array<std::uint64_t, 3> occupied{};
+  static_assert(kMaxBins <= 64, "one bit per bin");
+
+  void add(std::span<const BuildPrimitive> primitives, const Binning& binning) {
+    for (const BuildPrimitive& primitive : primitives) {
+      const Lanes min = load_lanes(primitive, kMinOffset), max = load_lanes(primitive, kMaxOffset);
+      const IntLanes bin = binning.bins_of(primitive);
+      for (int a = 0; a < 3; ++a) {
+        const auto index = static_cast<unsigned>(bin[a]);
+        const std::uint64_t bit = std::uint64_t{1} << index;
+        Bin& target = axis[a][index];
+        if (occupied[a] & bit) {
+          target.min = lanes_min(target.min, min);
+          target.max = lanes_max(target.max, max);
+          ++count[a][index];
+        } else {
+          occupied[a] |= bit;
+          target = {min, max};
+          count[a][index] = 1;
+        }
+      }
+    }
+  }
+  void merge(const NodeBins& other) {
+    for (int a = 0; a < 3; ++a)
+      for (std::uint64_t rest = other.occupied[a]; rest != 0; rest &= rest - 1) {
+        const auto index = static_cast<unsigned>(std::countr_zero(rest));
+        const Bin& from = other.axis[a][index];
+        if (occupied[a] & (std::uint64_t{1} << index)) {
+          axis[a][index] = {lanes_min(axis[a][index].min, from.min), lanes_max(axis[a][index].max, from.max)};
+          count[a][index] += other.count[a][index];
+        } else {
+          axis[a][index] = from;
+          count[a][index] = other.count[a][index];
+        }
+        occupied[a] |= std::uint64_t{1} << index;
+      }
+  }
 };
 
 struct SahSplit {
@@ -24,18 +128,34 @@ struct SahSplit {
   float cost = std::numeric_limits<float>::infinity();
 };
 
-// Maps a centroid coordinate to its bin along one axis.
-struct AxisBinning {
-  // Halved before the subtraction, so that centroids spread over more than
-  // FLT_MAX (near -FLT_MAX and +FLT_MAX) still give a finite k.
-  float origin = 0, scale = 0;  // bin = floor((c / 2 - origin / 2) * scale), clamped
-  unsigned bins = 0;
-  unsigned bin_of(float coordinate) const {
-    const float k = (coordinate * 0.5f - origin * 0.5f) * scale;
-    // k is finite and >= 0 (coordinate >= origin, scale finite); clamp the top.
-    return std::min(bins - 1, static_cast<unsigned>(k));
+// Partitions by `goes_left` in place, in exactly the element order of
+// libstdc++'s std::partition (a two-ended swap scan), which this builder used
+// before, so the trees are unchanged; on the way it gathers each side's
+// centroid box, classifying each primitive once. Returns the left size.
+template <class GoesLeft>
+std::size_t partition_primitives(std::span<BuildPrimitive> primitives, GoesLeft&& goes_left, Aabb& left_centroids,
+                                 Aabb& right_centroids) {
+  std::size_t first = 0, last = primitives.size();
+  for (;;) {
+    for (;;) {
+      if (first == last) return first;
+      if (!goes_left(primitives[first])) break;
+      left_centroids.extend(primitives[first].centroid);
+      ++first;
+    }
+    right_centroids.extend(primitives[first].centroid);
+    --last;
+    for (;;) {
+      if (first == last) return first;
+      if (goes_left(primitives[last])) break;
+      right_centroids.extend(primitives[last].centroid);
+      --last;
+    }
+    left_centroids.extend(primitives[last].centroid);
+    std::swap(primitives[first], primitives[last]);
+    ++first;
   }
-};
+}
 
 class SahSplitPolicy {
  public:
@@ -45,68 +165,109 @@ class SahSplitPolicy {
         triangle_cost_(options.sah_triangle_cost),
         max_leaf_size_(options.sah_max_leaf_size) {}
 
-  std::optional<std::size_t> operator()(std::span<BuildPrimitive> primitives, const Aabb& node_bounds) const {
-    const Aabb centroids = centroid_bounds(primitives);
-    SahSplit best;
-    std::array<AxisBinning, 3> binning{};
+  std::optional<NodeSplit> operator()(std::span<BuildPrimitive> primitives, const NodeBounds& node,
+                                      bool parallel) const {
+    const Aabb& centroids = node.centroids;
+    Binning binning;
+    binning.bins = bins_;
     for (int axis = 0; axis < 3; ++axis) {
       const float extent = centroids.max[axis] * 0.5f - centroids.min[axis] * 0.5f;  // half the extent
       const float scale = float(bins_) / extent;
       // All centroids at one coordinate (or too close to tell apart): no split on this axis.
       if (!(extent > 0.0f) || !std::isfinite(scale)) continue;
-      binning[axis] = {centroids.min[axis], scale, bins_};
-      evaluate_axis(primitives, axis, binning[axis], node_bounds, best);
+      binning.half_origin[axis] = centroids.min[axis] * 0.5f;  // the others stay 0: k = 0
+      binning.scale[axis] = scale;
+      binning.splittable[axis] = true;
     }
 
-    const float leaf_cost = triangle_cost_ * float(primitives.size());
     const bool must_split = primitives.size() > max_leaf_size_;
-    if (best.axis < 0) {
+    if (!binning.splittable[0] && !binning.splittable[1] && !binning.splittable[2]) {
       // Centroids coincide: no bin boundary separates them. Halve by index so
       // that the leaf-size bound still holds (and a million coincident
       // triangles still build in O(n log n)).
       if (!must_split) return std::nullopt;
-      return primitives.size() / 2;
+      return split_at(primitives, primitives.size() / 2, parallel);
     }
+
+    NodeBins bins;
+    fill_bins(primitives, binning, parallel, bins);
+    SahSplit best;
+    for (int axis = 0; axis < 3; ++axis)
+      if (binning.splittable[axis]) evaluate_axis(bins, axis, node.bounds, best);
+
+    if (best.axis < 0) {
+      // No boundary has a finite cost (boxes of infinite area): halve as above.
+      if (!must_split) return std::nullopt;
+      return split_at(primitives, primitives.size() / 2, parallel);
+    }
+    const float leaf_cost = triangle_cost_ * float(primitives.size());
     if (!must_split && !(best.cost < leaf_cost)) return std::nullopt;
 
-    const AxisBinning& axis_binning = binning[best.axis];
+    NodeSplit split;
     const int axis = best.axis;
     const unsigned split_bin = best.bin;
-    auto middle = std::partition(primitives.begin(), primitives.end(), [&](const BuildPrimitive& primitive) {
-      return axis_binning.bin_of(primitive.centroid[axis]) < split_bin;
-    });
-    return static_cast<std::size_t>(middle - primitives.begin());
+    for (std::uint64_t rest = bins.occupied[axis]; rest != 0; rest &= rest - 1) {
+      const auto index = static_cast<unsigned>(std::countr_zero(rest));
+      (index < split_bin ? split.left : split.right).bounds.extend(bins.axis[axis][index].bounds());
+    }
+    split.middle = partition_primitives(
+        primitives,
+        [&](const BuildPrimitive& primitive) { return binning.bin_of(axis, primitive.centroid[axis]) < split_bin; },
+        split.left.centroids, split.right.centroids);
+    return split;
   }
 
  private:
-  void evaluate_axis(std::span<const BuildPrimitive> primitives, int axis, const AxisBinning& binning,
-                     const Aabb& node_bounds, SahSplit& best) const {
-    std::array<Bin, kMaxBins> bins{};
-    for (const BuildPrimitive& primitive : primitives) {
-      Bin& bin = bins[binning.bin_of(primitive.centroid[axis])];
-      bin.bounds.extend(primitive.bounds);
-      ++bin.count;
+  void fill_bins(std::span<const BuildPrimitive> primitives, const Binning& binning, bool parallel,
+                 NodeBins& bins) const {
+    if (!parallel || primitives.size() <= kParallelPassThreshold) {
+      bins.add(primitives, binning);
+      return;
     }
+    // Value-initialised (all zero): chunked_reduce copies whole NodeBins.
+    bins = chunked_reduce(
+        primitives.size(), kParallelChunk, NodeBins{},
+        [&](NodeBins& part, std::size_t begin, std::size_t end) {
+          part.add(primitives.subspan(begin, end - begin), binning);
+        },
+        [&](NodeBins& into, const NodeBins& part) { into.merge(part); });
+  }
+
+  // The SAH cost of every bin boundary on one axis (Wald 2007). Only the
+  // boundaries just right of a non-empty bin are evaluated: a boundary right
+  // of an empty bin has the same two sides as the one before it, so the same
+  // cost bit for bit, and the first of equal costs wins anyway. Small nodes,
+  // most of a tree, so cost O(their size), not O(bins).
+  void evaluate_axis(const NodeBins& node_bins, int axis, const Aabb& node_bounds, SahSplit& best) const {
+    const std::array<Bin, kMaxBins>& bins = node_bins.axis[axis];
+    const std::array<std::uint32_t, kMaxBins>& counts = node_bins.count[axis];
+    std::array<unsigned, kMaxBins> occupied;  // the non-empty bins, in order
+    unsigned used = 0;
+    for (std::uint64_t rest = node_bins.occupied[axis]; rest != 0; rest &= rest - 1)
+      occupied[used++] = static_cast<unsigned>(std::countr_zero(rest));
+    if (used < 2) return;  // every centroid in one bin: no boundary separates them
     // Sweep from the right, storing area * count of everything right of each
-    // boundary; then sweep from the left evaluating every boundary.
-    std::array<float, kMaxBins> right_cost{};
-    Aabb right_bounds;
+    // boundary; then sweep from the left evaluating every boundary. The boxes
+    // grow from their first bin, as an empty Aabb extended by it would.
+    std::array<float, kMaxBins> right_cost;  // [j]: of the bins from occupied[j] on
+    Lanes right_min = bins[occupied[used - 1]].min, right_max = bins[occupied[used - 1]].max;
     std::size_t right_count = 0;
-    for (unsigned i = bins_ - 1; i > 0; --i) {
-      right_bounds.extend(bins[i].bounds);
-      right_count += bins[i].count;
-      right_cost[i] = right_bounds.half_area() * float(right_count);
+    for (unsigned j = used - 1; j > 0; --j) {
+      right_min = lanes_min(right_min, bins[occupied[j]].min);
+      right_max = lanes_max(right_max, bins[occupied[j]].max);
+      right_count += counts[occupied[j]];
+      right_cost[j] = half_area(right_min, right_max) * float(right_count);
     }
     const float inverse_node_area = 1.0f / node_bounds.half_area();
-    Aabb left_bounds;
+    Lanes left_min = bins[occupied[0]].min, left_max = bins[occupied[0]].max;
     std::size_t left_count = 0;
-    for (unsigned boundary = 1; boundary < bins_; ++boundary) {
-      left_bounds.extend(bins[boundary - 1].bounds);
-      left_count += bins[boundary - 1].count;
-      if (left_count == 0 || left_count == primitives.size()) continue;
+    for (unsigned j = 0; j + 1 < used; ++j) {
+      left_min = lanes_min(left_min, bins[occupied[j]].min);
+      left_max = lanes_max(left_max, bins[occupied[j]].max);
+      left_count += counts[occupied[j]];
       const float cost = traversal_cost_ + triangle_cost_ * inverse_node_area *
-                                               (left_bounds.half_area() * float(left_count) + right_cost[boundary]);
-      if (cost < best.cost) best = {axis, boundary, cost};
+                                               (half_area(left_min, left_max) * float(left_count) + right_cost[j + 1]);
+      if (cost < best.cost) best = {axis, occupied[j] + 1, cost};
     }
   }
 
@@ -118,7 +279,7 @@ class SahSplitPolicy {
 }  // namespace
 
 Bvh2 BinnedSahBuilder::build(const TriangleMesh& mesh) const {
-  return build_top_down(mesh, options_.max_depth, SahSplitPolicy(options_));
+  return build_top_down(mesh, options_.max_depth, options_.threads, SahSplitPolicy(options_));
 }
 
 }  // namespace rtaccel::bvh

@@ -1,5 +1,8 @@
 #include "bvh2_accelerator.hpp"
 
+#include <cstdint>
+#include <vector>
+
 #include "../structure_accelerator.hpp"
 
 namespace rtaccel::bvh {
@@ -10,7 +13,16 @@ std::unique_ptr<Accelerator> make_bvh2_accelerator(std::string name, Bvh2 bvh, c
   AccelStats stats;
   stats.accel = std::move(name);
   stats.triangles = mesh.triangle_count();
-  stats.valid_triangles = bvh.triangles.size();
+  // A spatial-split tree holds some triangles in several leaves: count each
+  // triangle once, and the leaf entries as references.
+  std::vector<std::uint8_t> held(mesh.triangle_count(), 0);
+  std::size_t distinct = 0;
+  for (const std::uint32_t id : bvh.triangle_ids) {
+    distinct += held[id] == 0 ? 1 : 0;
+    held[id] = 1;
+  }
+  stats.valid_triangles = distinct;
+  stats.references_per_triangle = distinct == 0 ? 0.0 : double(bvh.triangle_ids.size()) / double(distinct);
   stats.nodes = shape.nodes;
   stats.leaves = shape.leaves;
   stats.max_depth = shape.max_depth;

@@ -46,18 +46,32 @@ struct BoxRay {
 // product would raise, and keep the additive form.
 inline constexpr float kEntryShrink = 1.0f - 0x1p-20f;
 
-template <int Width, bool kNonNegativeEntry>
+// kOctant: the ray's direction signs (bit 0 x, 1 y, 2 z) as a constant, so
+// that the near and far rows are fixed offsets and the walk keeps no row
+// indices in registers; -1 reads them from the BoxRay.
+template <int kOctant>
+struct SlabRows {
+  static int near_x(const auto& ray) { return kOctant < 0 ? ray.near_x : (kOctant & 1 ? 3 : 0); }
+  static int near_y(const auto& ray) { return kOctant < 0 ? ray.near_y : (kOctant & 2 ? 4 : 1); }
+  static int near_z(const auto& ray) { return kOctant < 0 ? ray.near_z : (kOctant & 4 ? 5 : 2); }
+  static int far_x(const auto& ray) { return kOctant < 0 ? ray.far_x : (kOctant & 1 ? 0 : 3); }
+  static int far_y(const auto& ray) { return kOctant < 0 ? ray.far_y : (kOctant & 2 ? 1 : 4); }
+  static int far_z(const auto& ray) { return kOctant < 0 ? ray.far_z : (kOctant & 4 ? 2 : 5); }
+};
+
+template <int Width, bool kNonNegativeEntry, int kOctant>
 [[gnu::always_inline]] inline unsigned intersect_children(const WideNode<Width>& node, const BoxRay<Width>& ray,
                                                           typename Lanes<Width>::F cull_tmin,
                                                           typename Lanes<Width>::F cull_tmax,
                                                           typename Lanes<Width>::F& entry) {
   using F = typename Lanes<Width>::F;
-  const F near_x = (load<F>(node.bounds[ray.near_x]) - ray.org_x) * ray.inv_x;
-  const F near_y = (load<F>(node.bounds[ray.near_y]) - ray.org_y) * ray.inv_y;
-  const F near_z = (load<F>(node.bounds[ray.near_z]) - ray.org_z) * ray.inv_z;
-  const F far_x = (load<F>(node.bounds[ray.far_x]) - ray.org_x) * ray.inv_x;
-  const F far_y = (load<F>(node.bounds[ray.far_y]) - ray.org_y) * ray.inv_y;
-  const F far_z = (load<F>(node.bounds[ray.far_z]) - ray.org_z) * ray.inv_z;
+  using Rows = SlabRows<kOctant>;
+  const F near_x = (load<F>(node.bounds[Rows::near_x(ray)]) - ray.org_x) * ray.inv_x;
+  const F near_y = (load<F>(node.bounds[Rows::near_y(ray)]) - ray.org_y) * ray.inv_y;
+  const F near_z = (load<F>(node.bounds[Rows::near_z(ray)]) - ray.org_z) * ray.inv_z;
+  const F far_x = (load<F>(node.bounds[Rows::far_x(ray)]) - ray.org_x) * ray.inv_x;
+  const F far_y = (load<F>(node.bounds[Rows::far_y(ray)]) - ray.org_y) * ray.inv_y;
+  const F far_z = (load<F>(node.bounds[Rows::far_z(ray)]) - ray.org_z) * ray.inv_z;
   const F t_entry = max_keep(near_z, max_keep(near_y, max_keep(near_x, cull_tmin)));
   const F t_exit = min_keep(far_z, min_keep(far_y, min_keep(far_x, cull_tmax)));
   entry = t_entry;
@@ -225,15 +239,6 @@ struct LeafTester<MollerTrumboreTest> {
   }
 };
 
-template <int Width>
-[[gnu::always_inline]] inline void prefetch_child(const WideBvh<Width>& bvh, std::uint32_t ref) {
-  if (ChildRef::is_leaf(ref)) {
-    prefetch_lines(&bvh.packs[ChildRef::first_pack(ref)], int(sizeof(TrianglePack)));
-  } else {
-    prefetch_lines(&bvh.nodes[ref], int(sizeof(WideNode<Width>)));
-  }
-}
-
 struct PendingChild {
   std::uint32_t ref;
   float entry;
@@ -269,7 +274,7 @@ template <int Width>
 
 // Closest hit: children visited nearest entry first; pending ones carry their
 // entry distance and are dropped when a closer hit has been found.
-template <int Width, class Test, bool kNonNegativeEntry, class Counters>
+template <int Width, class Test, bool kNonNegativeEntry, int kOctant, class Counters>
 Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters) {
   using F = typename Lanes<Width>::F;
   const TraceableRay traced(input);
@@ -291,7 +296,7 @@ Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters
       const WideNode<Width>& node = bvh.nodes[ref];
       F entry;
       const unsigned mask =
-          intersect_children<Width, kNonNegativeEntry>(node, box_ray, cull_tmin, splat<F>(cull_tmax), entry);
+          intersect_children<Width, kNonNegativeEntry, kOctant>(node, box_ray, cull_tmin, splat<F>(cull_tmax), entry);
       if (mask != 0) {
         const int first = __builtin_ctz(mask);
         const unsigned rest = mask & (mask - 1);
@@ -308,7 +313,6 @@ Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters
           stack[stack_size].ref = far_ref;
           stack[stack_size].entry = second_nearer ? first_entry : second_entry;
           ++stack_size;
-          prefetch_child(bvh, far_ref);
           ref = near_ref;
           continue;
         }
@@ -318,7 +322,6 @@ Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters
         for (int i = 0; i < count - 1; ++i) {
           stack[stack_size + i].ref = hits[i].ref;
           stack[stack_size + i].entry = hits[i].entry;
-          prefetch_child(bvh, hits[i].ref);
         }
         stack_size += count - 1;
         ref = hits[count - 1].ref;
@@ -349,7 +352,7 @@ Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters
 
 // Any hit: the first triangle found ends the walk. Children are still taken
 // nearest first: the occluder of a shadow ray is most often near its origin.
-template <int Width, class Test, bool kNonNegativeEntry>
+template <int Width, class Test, bool kNonNegativeEntry, int kOctant>
 bool walk_any(const WideBvh<Width>& bvh, const Ray& input) {
   using F = typename Lanes<Width>::F;
   const TraceableRay traced(input);
@@ -367,7 +370,8 @@ bool walk_any(const WideBvh<Width>& bvh, const Ray& input) {
     if (!ChildRef::is_leaf(ref)) {
       const WideNode<Width>& node = bvh.nodes[ref];
       F entry;
-      const unsigned mask = intersect_children<Width, kNonNegativeEntry>(node, box_ray, cull_tmin, cull_tmax, entry);
+      const unsigned mask = intersect_children<Width, kNonNegativeEntry, kOctant>(node, box_ray, cull_tmin,
+                                                                                     cull_tmax, entry);
       if (mask != 0) {
         if ((mask & (mask - 1)) == 0) {
           ref = node.child[__builtin_ctz(mask)];
@@ -377,7 +381,6 @@ bool walk_any(const WideBvh<Width>& bvh, const Ray& input) {
         const int count = sort_by_entry<Width>(node, mask, entry, hits);
         for (int i = 0; i < count - 1; ++i) {
           stack[stack_size + i] = hits[i].ref;
-          prefetch_child(bvh, hits[i].ref);
         }
         stack_size += count - 1;
         ref = hits[count - 1].ref;
@@ -393,17 +396,42 @@ bool walk_any(const WideBvh<Width>& bvh, const Ray& input) {
   }
 }
 
-// TraceableRay keeps the sign of tmin (it scales by a power of two and
-// clamps), so the input's sign picks the walk; a NaN tmin takes the general
-// one, which rejects the ray.
+// The walk is specialized on the ray's octant (see SlabRows) for the
+// common rays, tmin >= 0; TraceableRay keeps the sign of tmin and of every
+// direction component (it scales by a power of two and clamps), so the
+// input's signs pick the walk. A NaN tmin takes the general walk, which
+// rejects the ray.
+inline int ray_octant(const Ray& ray) {
+  return (std::signbit(ray.dir.x) ? 1 : 0) | (std::signbit(ray.dir.y) ? 2 : 0) | (std::signbit(ray.dir.z) ? 4 : 0);
+}
+
 template <int Width, class Test, class Counters>
 Hit trace_closest(const WideBvh<Width>& bvh, const Ray& ray, Counters& counters) {
-  return ray.tmin >= 0.0f ? walk_closest<Width, Test, true>(bvh, ray, counters)
-                          : walk_closest<Width, Test, false>(bvh, ray, counters);
+  if (!(ray.tmin >= 0.0f)) return walk_closest<Width, Test, false, -1>(bvh, ray, counters);
+  switch (ray_octant(ray)) {
+    case 0: return walk_closest<Width, Test, true, 0>(bvh, ray, counters);
+    case 1: return walk_closest<Width, Test, true, 1>(bvh, ray, counters);
+    case 2: return walk_closest<Width, Test, true, 2>(bvh, ray, counters);
+    case 3: return walk_closest<Width, Test, true, 3>(bvh, ray, counters);
+    case 4: return walk_closest<Width, Test, true, 4>(bvh, ray, counters);
+    case 5: return walk_closest<Width, Test, true, 5>(bvh, ray, counters);
+    case 6: return walk_closest<Width, Test, true, 6>(bvh, ray, counters);
+    default: return walk_closest<Width, Test, true, 7>(bvh, ray, counters);
+  }
 }
 template <int Width, class Test>
 bool trace_any(const WideBvh<Width>& bvh, const Ray& ray) {
-  return ray.tmin >= 0.0f ? walk_any<Width, Test, true>(bvh, ray) : walk_any<Width, Test, false>(bvh, ray);
+  if (!(ray.tmin >= 0.0f)) return walk_any<Width, Test, false, -1>(bvh, ray);
+  switch (ray_octant(ray)) {
+    case 0: return walk_any<Width, Test, true, 0>(bvh, ray);
+    case 1: return walk_any<Width, Test, true, 1>(bvh, ray);
+    case 2: return walk_any<Width, Test, true, 2>(bvh, ray);
+    case 3: return walk_any<Width, Test, true, 3>(bvh, ray);
+    case 4: return walk_any<Width, Test, true, 4>(bvh, ray);
+    case 5: return walk_any<Width, Test, true, 5>(bvh, ray);
+    case 6: return walk_any<Width, Test, true, 6>(bvh, ray);
+    default: return walk_any<Width, Test, true, 7>(bvh, ray);
+  }
 }
 
 // The batch entry points each instruction set exports (wide_kernels.hpp).

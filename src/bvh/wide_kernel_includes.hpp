@@ -2,6 +2,7 @@
 // before a kernel translation unit opens its instruction-set namespace.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>

@@ -29,11 +29,15 @@ struct Lanes<8> {
   using I = Int8;
 };
 
+// An initializer of equal elements, which compilers turn into one
+// broadcast (a loop over lanes became a chain of inserts).
 template <class F>
 [[gnu::always_inline]] inline F splat(float value) {
-  F result;
-  for (int i = 0; i < int(sizeof(F) / sizeof(float)); ++i) result[i] = value;
-  return result;
+  if constexpr (sizeof(F) == 32) {
+    return F{value, value, value, value, value, value, value, value};
+  } else {
+    return F{value, value, value, value};
+  }
 }
 
 // Aligned loads through may_alias types: a memcpy into a vector made GCC
@@ -52,13 +56,6 @@ template <class F>
 }
 [[gnu::always_inline]] inline Int4 load_int4(const std::uint32_t* aligned) {
   return *reinterpret_cast<const Int4Alias*>(aligned);
-}
-
-// Pulls a node or pack towards L1 before the walk reaches it: traversal is
-// bound by the latency of these misses, not by arithmetic.
-[[gnu::always_inline]] inline void prefetch_lines(const void* address, int bytes) {
-  const char* line = static_cast<const char*>(address);
-  for (int offset = 0; offset < bytes; offset += 64) __builtin_prefetch(line + offset);
 }
 
 template <class F, class I>

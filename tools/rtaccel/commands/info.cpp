@@ -91,8 +91,8 @@ void print_table(const InfoArgs& args, const TriangleMesh& mesh, const MeshValid
     print_row("cells per axis", std::to_string(s.cells_per_axis[0]) + " x " + std::to_string(s.cells_per_axis[1]) +
                                     " x " + std::to_string(s.cells_per_axis[2]));
     print_row("empty cell fraction", format_double(s.empty_cell_fraction));
-    print_row("references per triangle", format_double(s.references_per_triangle));
   }
+  if (s.references_per_triangle > 0) print_row("references per triangle", format_double(s.references_per_triangle));
   print_row("triangle test", s.triangle_test);
   if (!s.simd.empty()) print_row("SIMD kernel", s.simd);
   print_row("build ms", format_double(s.build_ms));
