@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fuzz_scene.hpp"
@@ -131,11 +132,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const Aabb scene_bounds = scene.mesh.bounds();  // of the valid triangles
   if (std::getenv("RTACCEL_FUZZ_SHOW") != nullptr) show_scene(scene, valid, expected);
 
-  for (const std::string& name : accelerator_names()) {
+  // Every accelerator with its default kernel, and the wide BVHs' portable
+  // kernel too (the default is AVX2 where the CPU has it).
+  std::vector<std::pair<std::string, std::string>> structures;
+  for (const std::string& name : accelerator_names()) structures.emplace_back(name, "auto");
+  structures.emplace_back("bvh4", "portable");
+  structures.emplace_back("bvh8", "portable");
+  for (const auto& [name, wide_isa] : structures) {
     scene.options.accel = name;
+    scene.options.wide_isa = wide_isa;
+    const std::string label = wide_isa == "auto" ? name : name + " (" + wide_isa + " kernel)";
     const auto accel = make_accelerator(scene.mesh, scene.options);
     if (accel->stats().valid_triangles != valid)
-      disagreement(scene, name, 0, "holds " + std::to_string(accel->stats().valid_triangles) + " triangles, not " +
+      disagreement(scene, label, 0, "holds " + std::to_string(accel->stats().valid_triangles) + " triangles, not " +
                                        std::to_string(valid));
     std::vector<Hit> hits(n), counted(n);
     std::vector<std::uint8_t> occluded(n, 2);
@@ -147,14 +156,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (!origin_resolves_scene(scene.rays[i], scene_bounds)) {
         const Ray& ray = scene.rays[i];
         if (hits[i].is_hit() && !(can_be_hit(scene.mesh, hits[i].prim) && hits[i].t >= ray.tmin && hits[i].t <= ray.tmax))
-          disagreement(scene, name, i, "a hit outside [tmin, tmax] or on an invalid triangle", &expected[i], &hits[i]);
+          disagreement(scene, label, i, "a hit outside [tmin, tmax] or on an invalid triangle", &expected[i], &hits[i]);
         continue;
       }
-      if (!same_bits(hits[i], expected[i])) disagreement(scene, name, i, "closest hit differs", &expected[i], &hits[i]);
+      if (!same_bits(hits[i], expected[i])) disagreement(scene, label, i, "closest hit differs", &expected[i], &hits[i]);
       if (!same_bits(counted[i], expected[i]))
-        disagreement(scene, name, i, "closest hit (counting traversal) differs", &expected[i], &counted[i]);
+        disagreement(scene, label, i, "closest hit (counting traversal) differs", &expected[i], &counted[i]);
       if (occluded[i] != expected_occluded[i])
-        disagreement(scene, name, i, "occluded " + std::to_string(occluded[i]) + ", naive says " +
+        disagreement(scene, label, i, "occluded " + std::to_string(occluded[i]) + ", naive says " +
                                          std::to_string(expected_occluded[i]), &expected[i]);
     }
   }

@@ -65,7 +65,6 @@ std::unique_ptr<Accelerator> make_wide_accelerator(const TriangleMesh& mesh, con
   stats.accel = "bvh" + std::to_string(Width);
   stats.triangles = mesh.triangle_count();
   stats.valid_triangles = bvh.triangle_references;
-  stats.nodes = bvh.nodes.size();
   std::size_t leaves = 0, leaf_triangles = 0, max_leaf = 0;
   for (const WideNode<Width>& node : bvh.nodes) {
     for (int slot = 0; slot < Width; ++slot) {
@@ -80,6 +79,7 @@ std::unique_ptr<Accelerator> make_wide_accelerator(const TriangleMesh& mesh, con
     }
   }
   stats.leaves = leaves;
+  stats.nodes = bvh.nodes.size() + leaves;  // AccelStats counts leaves as nodes
   stats.max_depth = bvh.max_depth;
   stats.mean_leaf_triangles = leaves == 0 ? 0.0 : double(leaf_triangles) / double(leaves);
   stats.max_leaf_triangles = max_leaf;

@@ -106,7 +106,7 @@ case_end_to_end() {
   ok info "$MESH" --json
   "$CHECK" info-json out.txt 2000 || fail "info JSON"
   # --sah-leaf-size overrides --leaf-size for bvh-sah, in either order.
-  ok info "$MESH" --json --sah-leaf-size 1 --leaf-size 8
+  ok info "$MESH" --json --accel bvh-sah --sah-leaf-size 1 --leaf-size 8
   grep -q '"max_leaf_triangles":1,' out.txt || fail "--sah-leaf-size 1 did not give single-triangle leaves"
   ok info "$MESH" --json --accel bvh-median --leaf-size 1
   grep -q '"max_leaf_triangles":1,' out.txt || fail "--leaf-size 1 did not give single-triangle leaves"

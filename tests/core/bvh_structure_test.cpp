@@ -124,6 +124,7 @@ TEST(BvhStructure, SingleRootLeafForTinyMesh) {
 TEST(AccelStats, CountsBytesAndConstants) {
   const TriangleMesh mesh = gen::uniform_triangles(3000, 4);
   BuildOptions options;
+  options.accel = "bvh-sah";
   options.sah_traversal_cost = 2.0f;
   auto accel = make_accelerator(mesh, options);
   const AccelStats stats = accel->stats();

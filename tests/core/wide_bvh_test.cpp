@@ -243,7 +243,7 @@ TEST(WideKernelOptions, StatsDescribeTheLayout) {
   for (const auto& [name, node_bytes] : {std::pair<const char*, std::size_t>{"bvh4", 128}, {"bvh8", 256}}) {
     const AccelStats stats = test::build(mesh, name)->stats();
     EXPECT_EQ(stats.bytes_per_node, node_bytes) << name;
-    EXPECT_EQ(stats.node_bytes, stats.nodes * node_bytes) << name;
+    EXPECT_EQ(stats.node_bytes, (stats.nodes - stats.leaves) * node_bytes) << name;  // nodes counts leaves too
     EXPECT_EQ(stats.valid_triangles, 2000u) << name;
     // 144 bytes of vertices and 16 of ids per pack of four.
     EXPECT_EQ(stats.triangle_bytes / 144, stats.index_bytes / 16) << name;
