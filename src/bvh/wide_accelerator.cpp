@@ -66,12 +66,13 @@ std::unique_ptr<Accelerator> make_wide_accelerator(const TriangleMesh& mesh, con
   stats.triangles = mesh.triangle_count();
   stats.valid_triangles = bvh.triangle_references;
   std::size_t leaves = 0, leaf_triangles = 0, max_leaf = 0;
-  for (const WideNode<Width>& node : bvh.nodes) {
+  for (std::uint32_t node_block : bvh.node_blocks) {
+    const WideNode<Width>& node = bvh.node(node_block);
     for (int slot = 0; slot < Width; ++slot) {
       if (!ChildRef::is_leaf(node.child[slot]) || node.bounds[0][slot] > node.bounds[3][slot]) continue;
       std::size_t triangles = 0;
       for (std::uint32_t p = 0; p < ChildRef::pack_count(node.child[slot]); ++p)
-        for (std::uint32_t id : bvh.packs[ChildRef::first_pack(node.child[slot]) + p].id)
+        for (std::uint32_t id : bvh.pack(ChildRef::first_pack(node.child[slot]), p).id)
           triangles += id != kInvalidPrim;
       ++leaves;
       leaf_triangles += triangles;
@@ -79,15 +80,15 @@ std::unique_ptr<Accelerator> make_wide_accelerator(const TriangleMesh& mesh, con
     }
   }
   stats.leaves = leaves;
-  stats.nodes = bvh.nodes.size() + leaves;  // AccelStats counts leaves as nodes
+  stats.nodes = bvh.node_blocks.size() + leaves;  // AccelStats counts leaves as nodes
   stats.max_depth = bvh.max_depth;
   stats.mean_leaf_triangles = leaves == 0 ? 0.0 : double(leaf_triangles) / double(leaves);
   stats.max_leaf_triangles = max_leaf;
   stats.bytes_per_node = sizeof(WideNode<Width>);
-  stats.node_bytes = bvh.nodes.size() * sizeof(WideNode<Width>);
+  stats.node_bytes = bvh.node_blocks.size() * sizeof(WideNode<Width>);
   // A pack's ids map leaf order back to mesh triangles; the rest is vertices.
-  stats.index_bytes = bvh.packs.size() * sizeof(TrianglePack::id);
-  stats.triangle_bytes = bvh.packs.size() * (sizeof(TrianglePack) - sizeof(TrianglePack::id));
+  stats.index_bytes = bvh.pack_count * sizeof(TrianglePack::id);
+  stats.triangle_bytes = bvh.pack_count * (sizeof(TrianglePack) - sizeof(TrianglePack::id));
   stats.sah_cost = wide_sah_cost(bvh, options.sah_traversal_cost, options.sah_triangle_cost);
   stats.sah_traversal_cost = options.sah_traversal_cost;
   stats.sah_triangle_cost = options.sah_triangle_cost;

@@ -1,6 +1,7 @@
 // BVH2 -> wide BVH collapse, and the wide tree's SAH cost.
 #include <algorithm>
 #include <limits>
+#include <new>
 #include <stdexcept>
 
 #include "rtaccel/bvh/top_down_builder.hpp"
@@ -18,8 +19,8 @@ class WideCollapser {
   void run() {
     if (binary_.nodes.empty()) return;
     count_subtrees();
-    wide_.nodes.reserve(binary_.nodes.size() / 2 + 1);
-    wide_.packs.reserve(binary_.triangles.size() / 2 + 1);
+    // About one pack per three triangles and one node per four packs.
+    wide_.blocks.reserve(binary_.triangles.size() * 2 + WideBvh<Width>::kNodeBlocks);
     // The root becomes the wide root's only child when it is a leaf, so
     // the kernel always starts at a node.
     if (binary_.nodes[0].is_leaf()) {
@@ -64,17 +65,21 @@ class WideCollapser {
       ++count;
     }
     const std::uint32_t index = new_node();
-    for (int slot = 0; slot < count; ++slot) {
-      const Bvh2Node& child = binary_.nodes[children[slot]];
-      const std::uint32_t ref =
-          becomes_leaf(children[slot]) ? make_leaf(children[slot], depth + 1) : collapse(children[slot], depth + 1);
-      set_child(index, slot, child.bounds(), ref);
-    }
+    // Leaves first, so that their packs follow this node in memory; then
+    // the inner children's subtrees.
+    for (int slot = 0; slot < count; ++slot)
+      if (becomes_leaf(children[slot]))
+        set_child(index, slot, binary_.nodes[children[slot]].bounds(), make_leaf(children[slot], depth + 1));
+    for (int slot = 0; slot < count; ++slot)
+      if (!becomes_leaf(children[slot]))
+        set_child(index, slot, binary_.nodes[children[slot]].bounds(), collapse(children[slot], depth + 1));
     return index;
   }
 
   std::uint32_t new_node() {
-    if (wide_.nodes.size() >= ChildRef::kLeafBit) throw std::length_error("wide BVH: more than 2^31 nodes");
+    const std::size_t first = wide_.blocks.size();
+    if (first + WideBvh<Width>::kNodeBlocks > ChildRef::kLeafBit)
+      throw std::length_error("wide BVH: more than 2^31 blocks of nodes and packs");
     WideNode<Width> empty;
     for (int slot = 0; slot < Width; ++slot) {
       for (int axis = 0; axis < 3; ++axis) {
@@ -83,12 +88,19 @@ class WideCollapser {
       }
       empty.child[slot] = 0;
     }
-    wide_.nodes.push_back(empty);
-    return static_cast<std::uint32_t>(wide_.nodes.size() - 1);
+    wide_.blocks.resize(first + WideBvh<Width>::kNodeBlocks);
+    new (wide_.blocks.data() + first) WideNode<Width>(empty);
+    const auto index = static_cast<std::uint32_t>(first);
+    wide_.node_blocks.push_back(index);
+    return index;
+  }
+
+  WideNode<Width>& node_at(std::uint32_t index) {
+    return *std::launder(reinterpret_cast<WideNode<Width>*>(wide_.blocks.data() + index));
   }
 
   void set_child(std::uint32_t index, int slot, const Aabb& bounds, std::uint32_t ref) {
-    WideNode<Width>& node = wide_.nodes[index];
+    WideNode<Width>& node = node_at(index);
     for (int axis = 0; axis < 3; ++axis) {
       node.bounds[axis][slot] = bounds.min[axis];
       node.bounds[axis + 3][slot] = bounds.max[axis];
@@ -132,9 +144,9 @@ class WideCollapser {
     const std::uint32_t packs = (count + kPackWidth - 1) / kPackWidth;
     if (packs <= ChildRef::kMaxPacksPerLeaf) {
       wide_.max_depth = std::max(wide_.max_depth, depth);
-      const auto first_pack = static_cast<std::uint32_t>(wide_.packs.size());
-      if (first_pack + packs - 1 > ChildRef::kMaxFirstPack)
-        throw std::length_error("wide BVH: more than 2^27 triangle packs");
+      const auto first_pack = static_cast<std::uint32_t>(wide_.blocks.size());
+      if (wide_.blocks.size() > ChildRef::kMaxFirstPack)
+        throw std::length_error("wide BVH: leaves beyond the first 2^27 blocks (4 GB)");
       for (std::uint32_t p = 0; p < packs; ++p) {
         TrianglePack pack{};
         for (int lane = 0; lane < kPackWidth; ++lane) {
@@ -152,7 +164,10 @@ class WideCollapser {
           pack.id[lane] = binary_.triangle_ids[i];
           ++wide_.triangle_references;
         }
-        wide_.packs.push_back(pack);
+        const std::size_t at = wide_.blocks.size();
+        wide_.blocks.resize(at + WideBvh<Width>::kPackBlocks);
+        new (wide_.blocks.data() + at) TrianglePack(pack);
+        ++wide_.pack_count;
       }
       return ChildRef::leaf(first_pack, packs);
     }
@@ -186,10 +201,10 @@ double sah_cost_of(const WideBvh<Width>& bvh, std::uint32_t ref, const Aabb& bou
   if (ChildRef::is_leaf(ref)) {
     std::size_t triangles = 0;
     for (std::uint32_t p = 0; p < ChildRef::pack_count(ref); ++p)
-      for (std::uint32_t id : bvh.packs[ChildRef::first_pack(ref) + p].id) triangles += id != kInvalidPrim;
+      for (std::uint32_t id : bvh.pack(ChildRef::first_pack(ref), p).id) triangles += id != kInvalidPrim;
     return area * triangle_cost * double(triangles);
   }
-  const WideNode<Width>& node = bvh.nodes[ref];
+  const WideNode<Width>& node = bvh.node(ref);
   double cost = area * traversal_cost;
   for (int slot = 0; slot < Width; ++slot) {
     const Aabb child{{node.bounds[0][slot], node.bounds[1][slot], node.bounds[2][slot]},
@@ -211,10 +226,10 @@ WideBvh<Width> collapse_to_wide(const Bvh2& binary) {
 
 template <int Width>
 double wide_sah_cost(const WideBvh<Width>& bvh, float traversal_cost, float triangle_cost) {
-  if (bvh.nodes.empty()) return 0.0;
+  if (bvh.empty()) return 0.0;
   // The root's box is the union of its children's.
   Aabb root;
-  const WideNode<Width>& node = bvh.nodes[0];
+  const WideNode<Width>& node = bvh.node(0);
   for (int slot = 0; slot < Width; ++slot) {
     const Aabb child{{node.bounds[0][slot], node.bounds[1][slot], node.bounds[2][slot]},
                      {node.bounds[3][slot], node.bounds[4][slot], node.bounds[5][slot]}};

@@ -239,6 +239,24 @@ struct LeafTester<MollerTrumboreTest> {
   }
 };
 
+// Starts loading every child the ray entered as soon as the box test
+// knows them, so that the miss on the next node or pack overlaps the
+// ordering work instead of following it: on incoherent rays the walk waits
+// on these misses more than it computes.
+template <int Width>
+[[gnu::always_inline]] inline void prefetch_children(const WideBvh<Width>& bvh, const WideNode<Width>& node,
+                                                     unsigned mask) {
+  for (; mask != 0; mask &= mask - 1) {
+    const std::uint32_t ref = node.child[__builtin_ctz(mask)];
+    const std::uint32_t block = ChildRef::is_leaf(ref) ? ChildRef::first_pack(ref) : ref;
+    const char* line = reinterpret_cast<const char*>(bvh.blocks.data() + block);
+    __builtin_prefetch(line);
+    __builtin_prefetch(line + 64);
+    __builtin_prefetch(line + 128);
+    __builtin_prefetch(line + 192);  // a node's child references; a pack's successor
+  }
+}
+
 struct PendingChild {
   std::uint32_t ref;
   float entry;
@@ -280,7 +298,7 @@ Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters
   const TraceableRay traced(input);
   const Ray& ray = traced.ray;
   Hit hit;
-  if (bvh.nodes.empty() || is_degenerate_ray(ray)) return hit;
+  if (bvh.empty() || is_degenerate_ray(ray)) return hit;
   const BoxRay<Width> box_ray(ray);
   const LeafTester<Test> leaf_tester(ray);
   float tmax = ray.tmax;
@@ -293,10 +311,11 @@ Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters
   for (;;) {
     if (!ChildRef::is_leaf(ref)) {
       counters.visit_node();
-      const WideNode<Width>& node = bvh.nodes[ref];
+      const WideNode<Width>& node = bvh.node(ref);
       F entry;
       const unsigned mask =
           intersect_children<Width, kNonNegativeEntry, kOctant>(node, box_ray, cull_tmin, splat<F>(cull_tmax), entry);
+      prefetch_children(bvh, node, mask);
       if (mask != 0) {
         const int first = __builtin_ctz(mask);
         const unsigned rest = mask & (mask - 1);
@@ -332,7 +351,7 @@ Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters
       bool found = false;
       for (std::uint32_t p = 0; p < packs; ++p) {
         counters.test_triangles(kPackWidth);
-        found |= leaf_tester.closest(bvh.packs[first_pack + p], ray.tmin, tmax, hit);
+        found |= leaf_tester.closest(bvh.pack(first_pack, p), ray.tmin, tmax, hit);
       }
       if (found) cull_tmax = widen_upper(tmax);
     }
@@ -357,7 +376,7 @@ bool walk_any(const WideBvh<Width>& bvh, const Ray& input) {
   using F = typename Lanes<Width>::F;
   const TraceableRay traced(input);
   const Ray& ray = traced.ray;
-  if (bvh.nodes.empty() || is_degenerate_ray(ray)) return false;
+  if (bvh.empty() || is_degenerate_ray(ray)) return false;
   const BoxRay<Width> box_ray(ray);
   const LeafTester<Test> leaf_tester(ray);
   const F cull_tmin = splat<F>(widen_lower(ray.tmin));
@@ -368,10 +387,11 @@ bool walk_any(const WideBvh<Width>& bvh, const Ray& input) {
   std::uint32_t ref = 0;
   for (;;) {
     if (!ChildRef::is_leaf(ref)) {
-      const WideNode<Width>& node = bvh.nodes[ref];
+      const WideNode<Width>& node = bvh.node(ref);
       F entry;
       const unsigned mask = intersect_children<Width, kNonNegativeEntry, kOctant>(node, box_ray, cull_tmin,
                                                                                      cull_tmax, entry);
+      prefetch_children(bvh, node, mask);
       if (mask != 0) {
         if ((mask & (mask - 1)) == 0) {
           ref = node.child[__builtin_ctz(mask)];
@@ -389,7 +409,7 @@ bool walk_any(const WideBvh<Width>& bvh, const Ray& input) {
     } else {
       const std::uint32_t first_pack = ChildRef::first_pack(ref), packs = ChildRef::pack_count(ref);
       for (std::uint32_t p = 0; p < packs; ++p)
-        if (leaf_tester.any(bvh.packs[first_pack + p], ray.tmin, ray.tmax)) return true;
+        if (leaf_tester.any(bvh.pack(first_pack, p), ray.tmin, ray.tmax)) return true;
     }
     if (stack_size == 0) return false;
     ref = stack[--stack_size];

@@ -41,9 +41,9 @@ template <int Width>
 void check_subtree(const WideBvh<Width>& wide, std::uint32_t ref, const std::vector<Aabb>& enclosing,
                    const TriangleMesh& mesh, std::vector<int>& seen_triangles, std::vector<int>& seen_nodes) {
   if (ChildRef::is_leaf(ref)) {
-    ASSERT_LE(ChildRef::first_pack(ref) + ChildRef::pack_count(ref), wide.packs.size());
+    ASSERT_LE(ChildRef::first_pack(ref) + ChildRef::pack_count(ref) * WideBvh<Width>::kPackBlocks, wide.blocks.size());
     for (std::uint32_t p = 0; p < ChildRef::pack_count(ref); ++p) {
-      const TrianglePack& pack = wide.packs[ChildRef::first_pack(ref) + p];
+      const TrianglePack& pack = wide.pack(ChildRef::first_pack(ref), p);
       for (int lane = 0; lane < bvh::kPackWidth; ++lane) {
         if (pack.id[lane] == kInvalidPrim) continue;
         ASSERT_LT(pack.id[lane], mesh.triangle_count());
@@ -58,14 +58,16 @@ void check_subtree(const WideBvh<Width>& wide, std::uint32_t ref, const std::vec
     }
     return;
   }
-  ASSERT_LT(ref, wide.nodes.size());
+  ASSERT_LE(ref + WideBvh<Width>::kNodeBlocks, wide.blocks.size());
   ++seen_nodes[ref];
-  const WideNode<Width>& node = wide.nodes[ref];
+  const WideNode<Width>& node = wide.node(ref);
   for (int slot = 0; slot < Width; ++slot) {
     const Aabb box = child_box(node.bounds, slot);
     if (box.is_empty()) continue;
     if (!ChildRef::is_leaf(node.child[slot])) {
       EXPECT_GT(node.child[slot], ref) << "depth-first order";
+    } else {
+      EXPECT_GT(ChildRef::first_pack(node.child[slot]), ref) << "a leaf's packs follow its node";
     }
     std::vector<Aabb> below = enclosing;
     below.push_back(box);
@@ -81,15 +83,20 @@ void check_invariants(const TriangleMesh& mesh, const BuildOptions& options, boo
   const WideBvh<Width> wide = bvh::collapse_to_wide<Width>(binary);
   const MeshValidation validation = mesh.validate();
   if (validation.valid == 0) {
-    EXPECT_TRUE(wide.nodes.empty());
+    EXPECT_TRUE(wide.empty());
     return;
   }
-  ASSERT_FALSE(wide.nodes.empty());
-  std::vector<int> seen_triangles(mesh.triangle_count(), 0), seen_nodes(wide.nodes.size(), 0);
+  ASSERT_FALSE(wide.empty());
+  std::vector<int> seen_triangles(mesh.triangle_count(), 0), seen_nodes(wide.blocks.size(), 0);
   check_subtree(wide, 0, {}, mesh, seen_triangles, seen_nodes);
   for (std::size_t i = 0; i < mesh.triangle_count(); ++i)
     EXPECT_EQ(seen_triangles[i], validation.flags[i] == TriangleFlag::valid ? 1 : 0) << "triangle " << i;
-  EXPECT_TRUE(std::all_of(seen_nodes.begin(), seen_nodes.end(), [](int n) { return n == 1; }));
+  // Every node reached exactly once, and nothing else is a node.
+  for (std::uint32_t block : wide.node_blocks) EXPECT_EQ(seen_nodes[block], 1) << "node at block " << block;
+  EXPECT_EQ(std::count(seen_nodes.begin(), seen_nodes.end(), 1), std::ptrdiff_t(wide.node_blocks.size()));
+  // Blocks hold exactly the nodes and the packs.
+  EXPECT_EQ(wide.blocks.size(),
+            wide.node_blocks.size() * WideBvh<Width>::kNodeBlocks + wide.pack_count * WideBvh<Width>::kPackBlocks);
   EXPECT_EQ(wide.triangle_references, validation.valid);
   // Collapsing never deepens the tree, except to split oversized leaves.
   const bvh::Bvh2Shape shape = bvh::measure_shape(binary, 1.0f, 1.0f);
@@ -240,7 +247,7 @@ TEST(WideKernelOptions, UnknownIsaIsRejected) {
 
 TEST(WideKernelOptions, StatsDescribeTheLayout) {
   const TriangleMesh mesh = gen::uniform_triangles(2000, 9);
-  for (const auto& [name, node_bytes] : {std::pair<const char*, std::size_t>{"bvh4", 128}, {"bvh8", 256}}) {
+  for (const auto& [name, node_bytes] : {std::pair<const char*, std::size_t>{"bvh4", 128}, {"bvh8", 224}}) {
     const AccelStats stats = test::build(mesh, name)->stats();
     EXPECT_EQ(stats.bytes_per_node, node_bytes) << name;
     EXPECT_EQ(stats.node_bytes, (stats.nodes - stats.leaves) * node_bytes) << name;  // nodes counts leaves too

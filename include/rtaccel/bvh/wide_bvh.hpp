@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -25,7 +26,7 @@ inline constexpr int kPackWidth = 4;
 // stored exactly as the mesh holds them: the watertight test needs the
 // original coordinates (edges precomputed as v1 - v0 would round differently
 // in the two triangles that share them). An unused lane has id kInvalidPrim.
-struct alignas(16) TrianglePack {
+struct alignas(32) TrianglePack {
   float v0[3][kPackWidth];  // [axis][lane]
   float v1[3][kPackWidth];
   float v2[3][kPackWidth];
@@ -39,8 +40,9 @@ struct alignas(16) TrianglePack {
 };
 static_assert(sizeof(TrianglePack) == 160);
 
-// A reference to a child: a wide node's index, or a leaf's packs. A leaf is
-// kLeafBit | (pack_count - 1) << kPackCountShift | first_pack.
+// A reference to a child: the first block of a wide node, or of a leaf's
+// packs (see WideBvh::blocks). A leaf is
+// kLeafBit | (pack_count - 1) << kPackCountShift | first_block.
 struct ChildRef {
   static constexpr std::uint32_t kLeafBit = 0x80000000u;
   static constexpr int kPackCountShift = 27;
@@ -61,15 +63,13 @@ struct ChildRef {
 // box (min +inf, max -inf), which every ray misses, so the kernel needs no
 // child count.
 template <int Width>
-struct alignas(Width * 8) WideNode {
+struct alignas(32) WideNode {
   float bounds[6][Width];
   std::uint32_t child[Width];
 
   static constexpr int width = Width;
 };
-// Whole cache lines (an eight-wide node is 224 bytes of data in 256), so a
-// node never straddles one line more than it needs to.
-static_assert(sizeof(WideNode<4>) == 128 && sizeof(WideNode<8>) == 256);
+static_assert(sizeof(WideNode<4>) == 128 && sizeof(WideNode<8>) == 224);
 
 // Which kernel traces a wide BVH. "auto" picks avx2 where the CPU has it.
 enum class WideIsa { portable, avx2 };
@@ -81,10 +81,31 @@ WideIsa resolve_wide_isa(const std::string& name);
 
 template <int Width>
 struct WideBvh {
-  std::vector<WideNode<Width>> nodes;  // nodes[0] is the root; empty for an empty mesh
-  std::vector<TrianglePack> packs;     // in leaf order
+  // Nodes and packs share one array of 32-byte blocks, in depth-first
+  // order, each node's leaf packs right after the node itself: a ray that
+  // enters a leaf usually finds its triangles a few cache lines from the
+  // node it just tested, not in a separate array (on incoherent rays the
+  // walk waits on these misses more than it computes). blocks[0] is the root.
+  struct alignas(32) Block {
+    unsigned char bytes[32];
+  };
+  static constexpr std::uint32_t kNodeBlocks = sizeof(WideNode<Width>) / sizeof(Block);
+  static constexpr std::uint32_t kPackBlocks = sizeof(TrianglePack) / sizeof(Block);
+
+  std::vector<Block> blocks;               // empty for an empty mesh
+  std::vector<std::uint32_t> node_blocks;  // every node's first block, in order (for statistics)
+  std::size_t pack_count = 0;
   std::size_t triangle_references = 0;  // used lanes over all packs
   unsigned max_depth = 0;               // of the wide tree; the root has depth 0
+
+  bool empty() const { return blocks.empty(); }
+  const WideNode<Width>& node(std::uint32_t ref) const {
+    return *std::launder(reinterpret_cast<const WideNode<Width>*>(blocks.data() + ref));
+  }
+  // The p-th pack of the leaf whose first block is `first`.
+  const TrianglePack& pack(std::uint32_t first, std::uint32_t p) const {
+    return *std::launder(reinterpret_cast<const TrianglePack*>(blocks.data() + first + p * kPackBlocks));
+  }
 
   // Single-ray queries, with the same answers as Bvh2 (closest hit, lowest
   // triangle index among equal distances). They cross into the chosen
@@ -92,6 +113,7 @@ struct WideBvh {
   Hit intersect(const Ray& ray, WideIsa isa, TriangleTest test = TriangleTest::watertight) const;
   bool occluded(const Ray& ray, WideIsa isa, TriangleTest test = TriangleTest::watertight) const;
 };
+static_assert(sizeof(TrianglePack) % 32 == 0 && sizeof(WideNode<4>) % 32 == 0 && sizeof(WideNode<8>) % 32 == 0);
 
 // Collapses a binary BVH: each wide node takes its BVH2 node's children and
 // repeatedly replaces the inner child of largest surface area by its two
