@@ -1,0 +1,163 @@
+// The wide BVH's leaf tests: WatertightTest on a pack of four triangles in
+// SIMD, operation for operation the scalar test (so t, u and v are
+// bit-identical), and Moller-Trumbore per lane. Included by wide_kernel.hpp
+// inside its instruction-set namespace; see there.
+#pragma once
+// (no includes: see wide_kernel.hpp)
+
+// The watertight test's per-ray shear, splatted for four lanes.
+struct PackRay {
+  // Zeroed, not left uninitialized: GCC cannot see that prepare() always
+  // runs before the first use (-Wmaybe-uninitialized).
+  WatertightTest::RayData scalar{};
+  int kx = 0, ky = 0, kz = 0;
+  Float4 org_kx{}, org_ky{}, org_kz{}, shear_x{}, shear_y{}, scale_z{};
+
+  [[gnu::always_inline]] void prepare(const Ray& ray) {
+    scalar = WatertightTest::RayData(ray);
+    kx = scalar.kx, ky = scalar.ky, kz = scalar.kz;
+    org_kx = splat<Float4>(scalar.org[kx]);
+    org_ky = splat<Float4>(scalar.org[ky]);
+    org_kz = splat<Float4>(scalar.org[kz]);
+    shear_x = splat<Float4>(scalar.shear_x);
+    shear_y = splat<Float4>(scalar.shear_y);
+    scale_z = splat<Float4>(scalar.scale_z);
+  }
+};
+
+struct PackHits {
+  Float4 t, u, v;
+  unsigned hits;   // lanes the SIMD test accepted
+  unsigned exact;  // lanes that need WatertightTest's double path
+};
+
+[[gnu::always_inline]] inline Float4 load_row(const float (&row)[kPackWidth]) { return load<Float4>(row); }
+
+// WatertightTest::intersect on four triangles, operation for operation.
+[[gnu::always_inline]] inline PackHits intersect_pack_watertight(const TrianglePack& pack, const PackRay& ray,
+                                                                 float tmin, float tmax) {
+  const Int4 ids = load_int4(pack.id);
+  const Int4 valid = ids != Int4{-1, -1, -1, -1};  // kInvalidPrim marks an unused lane
+  const Float4 a_x = load_row(pack.v0[ray.kx]) - ray.org_kx, a_y = load_row(pack.v0[ray.ky]) - ray.org_ky,
+               a_z = load_row(pack.v0[ray.kz]) - ray.org_kz;
+  const Float4 b_x = load_row(pack.v1[ray.kx]) - ray.org_kx, b_y = load_row(pack.v1[ray.ky]) - ray.org_ky,
+               b_z = load_row(pack.v1[ray.kz]) - ray.org_kz;
+  const Float4 c_x = load_row(pack.v2[ray.kx]) - ray.org_kx, c_y = load_row(pack.v2[ray.ky]) - ray.org_ky,
+               c_z = load_row(pack.v2[ray.kz]) - ray.org_kz;
+  const Float4 ax = a_x - ray.shear_x * a_z, ay = a_y - ray.shear_y * a_z;
+  const Float4 bx = b_x - ray.shear_x * b_z, by = b_y - ray.shear_y * b_z;
+  const Float4 cx = c_x - ray.shear_x * c_z, cy = c_y - ray.shear_y * c_z;
+  const Float4 u = cx * by - cy * bx;
+  const Float4 v = ax * cy - ay * cx;
+  const Float4 w = bx * ay - by * ax;
+  // needs_exact: |weight| outside [2^-100, 2^100], or NaN.
+  const Float4 low = splat<Float4>(0x1p-100f), high = splat<Float4>(0x1p100f);
+  const Float4 abs_u = absolute(u), abs_v = absolute(v), abs_w = absolute(w);
+  const Int4 in_float = (abs_u >= low) & (abs_u <= high) & (abs_v >= low) & (abs_v <= high) & (abs_w >= low) &
+                        (abs_w <= high);
+  const Float4 zero = splat<Float4>(0.0f);
+  const Int4 mixed_signs = ((u < zero) | (v < zero) | (w < zero)) & ((u > zero) | (v > zero) | (w > zero));
+  const Float4 det = u + v + w;
+  const Float4 az = ray.scale_z * a_z, bz = ray.scale_z * b_z, cz = ray.scale_z * c_z;
+  const Float4 scaled_t = u * az + v * bz + w * cz;
+  const Float4 inv_det = splat<Float4>(1.0f) / det;
+  const Float4 t = scaled_t * inv_det;
+  const Int4 in_range = (t >= splat<Float4>(tmin)) & (t <= splat<Float4>(tmax));
+  PackHits result;
+  result.t = t;
+  result.u = v * inv_det;
+  result.v = w * inv_det;
+  result.hits = mask_bits(valid & in_float & ~mixed_signs & in_range);
+  result.exact = mask_bits(valid & ~in_float);
+  return result;
+}
+
+// The leaf tests, one per triangle test. Moller-Trumbore (not the default)
+// runs the scalar test per lane; watertight runs the SIMD one above.
+template <class Test>
+struct LeafTester;
+
+template <>
+struct LeafTester<WatertightTest> {
+  // Made at the first leaf: most incoherent rays of an open scene reach none.
+  const Ray& source;
+  mutable bool prepared = false;
+  mutable PackRay prepared_ray;
+  explicit LeafTester(const Ray& r) : source(r) {}
+  [[gnu::always_inline]] const PackRay& pack_ray() const {
+    if (!prepared) {
+      prepared_ray.prepare(source);
+      prepared = true;
+    }
+    return prepared_ray;
+  }
+
+  // Lowers tmax and sets hit on every preferred hit; true if there was one.
+  [[gnu::always_inline]] bool closest(const TrianglePack& pack, float tmin, float& tmax, Hit& hit) const {
+    const PackRay& ray = pack_ray();
+    const PackHits lanes = intersect_pack_watertight(pack, ray, tmin, tmax);
+    bool found = false;
+    for (unsigned bits = lanes.hits; bits != 0; bits &= bits - 1) {
+      const int lane = __builtin_ctz(bits);
+      const float t = lanes.t[lane];
+      if (t <= tmax && is_preferred_hit(t, pack.id[lane], tmax, hit.prim)) {
+        tmax = t;
+        hit = {t, pack.id[lane], lanes.u[lane], lanes.v[lane]};
+        found = true;
+      }
+    }
+    for (unsigned bits = lanes.exact; bits != 0; bits &= bits - 1) {
+      const int lane = __builtin_ctz(bits);
+      TriangleHit candidate;
+      if (WatertightTest::intersect(pack.vertices(lane), ray.scalar, tmin, tmax, candidate) &&
+          is_preferred_hit(candidate.t, pack.id[lane], tmax, hit.prim)) {
+        tmax = candidate.t;
+        hit = {candidate.t, pack.id[lane], candidate.u, candidate.v};
+        found = true;
+      }
+    }
+    return found;
+  }
+
+  [[gnu::always_inline]] bool any(const TrianglePack& pack, float tmin, float tmax) const {
+    const PackRay& ray = pack_ray();
+    const PackHits lanes = intersect_pack_watertight(pack, ray, tmin, tmax);
+    if (lanes.hits != 0) return true;
+    for (unsigned bits = lanes.exact; bits != 0; bits &= bits - 1) {
+      TriangleHit candidate;
+      if (WatertightTest::intersect(pack.vertices(__builtin_ctz(bits)), ray.scalar, tmin, tmax, candidate))
+        return true;
+    }
+    return false;
+  }
+};
+
+template <>
+struct LeafTester<MollerTrumboreTest> {
+  MollerTrumboreTest::RayData ray;
+  explicit LeafTester(const Ray& r) : ray(r) {}
+
+  bool closest(const TrianglePack& pack, float tmin, float& tmax, Hit& hit) const {
+    bool found = false;
+    for (int lane = 0; lane < kPackWidth; ++lane) {
+      TriangleHit candidate;
+      if (pack.id[lane] != kInvalidPrim &&
+          MollerTrumboreTest::intersect(pack.vertices(lane), ray, tmin, tmax, candidate) &&
+          is_preferred_hit(candidate.t, pack.id[lane], tmax, hit.prim)) {
+        tmax = candidate.t;
+        hit = {candidate.t, pack.id[lane], candidate.u, candidate.v};
+        found = true;
+      }
+    }
+    return found;
+  }
+  bool any(const TrianglePack& pack, float tmin, float tmax) const {
+    for (int lane = 0; lane < kPackWidth; ++lane) {
+      TriangleHit candidate;
+      if (pack.id[lane] != kInvalidPrim &&
+          MollerTrumboreTest::intersect(pack.vertices(lane), ray, tmin, tmax, candidate))
+        return true;
+    }
+    return false;
+  }
+};
