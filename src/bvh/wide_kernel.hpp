@@ -214,8 +214,9 @@ Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters
   }
 }
 
-// Any hit: the first triangle found ends the walk. Children are still taken
-// nearest first: the occluder of a shadow ray is most often near its origin.
+// Any hit: the first triangle found ends the walk, so children are taken in
+// slot order, unsorted (nearest-first measured the same on shadow rays, and
+// costs a sort per node).
 template <int Width, class Test, bool kNonNegativeEntry, int kOctant>
 bool walk_any(const WideBvh<Width>& bvh, const Ray& input) {
   using F = typename Lanes<Width>::F;
@@ -242,13 +243,10 @@ bool walk_any(const WideBvh<Width>& bvh, const Ray& input) {
           ref = node.child[__builtin_ctz(mask)];
           continue;
         }
-        PendingChild hits[Width];
-        const int count = sort_by_entry<Width>(node, mask, entry, hits);
-        for (int i = 0; i < count - 1; ++i) {
-          stack[stack_size + i] = hits[i].ref;
-        }
-        stack_size += count - 1;
-        ref = hits[count - 1].ref;
+        (void)entry;  // no order, and the interval never shrinks
+        unsigned rest = mask;
+        ref = node.child[__builtin_ctz(rest)];
+        for (rest &= rest - 1; rest != 0; rest &= rest - 1) stack[stack_size++] = node.child[__builtin_ctz(rest)];
         continue;
       }
     } else {
