@@ -117,6 +117,18 @@ bool origin_resolves_scene(const Ray& ray, const Aabb& scene_bounds) {
   return max_abs_component(ray.org) * 0x1p-24f <= extent * 0x1p-12f;
 }
 
+// The same test for the one triangle a hit names: a scene made large by one
+// long sliver can still hold a triangle of 1e-21 whose "hit" from 1.75e16
+// away is rounding noise (found by CI's fuzz run: Moller-Trumbore in naive
+// reported it, bvh-median's exact box test rightly missed its box).
+bool origin_resolves_triangle(const Ray& ray, const TriangleMesh& mesh, std::uint32_t prim) {
+  if (prim >= mesh.triangle_count()) return true;  // a miss
+  const TriangleVertices triangle = mesh.vertices(prim);
+  Aabb bounds;
+  for (Vec3f vertex : {triangle.v0, triangle.v1, triangle.v2}) bounds.extend(vertex);
+  return origin_resolves_scene(ray, bounds);
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -153,7 +165,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     accel->occluded(scene.rays, occluded);
     accel->intersect_counting(scene.rays, counted, costs);
     for (std::size_t i = 0; i < n; ++i) {
-      if (!origin_resolves_scene(scene.rays[i], scene_bounds)) {
+      if (!origin_resolves_scene(scene.rays[i], scene_bounds) ||
+          !origin_resolves_triangle(scene.rays[i], scene.mesh, expected[i].prim) ||
+          !origin_resolves_triangle(scene.rays[i], scene.mesh, hits[i].prim)) {
         const Ray& ray = scene.rays[i];
         if (hits[i].is_hit() && !(can_be_hit(scene.mesh, hits[i].prim) && hits[i].t >= ray.tmin && hits[i].t <= ray.tmax))
           disagreement(scene, label, i, "a hit outside [tmin, tmax] or on an invalid triangle", &expected[i], &hits[i]);
