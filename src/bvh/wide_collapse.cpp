@@ -19,8 +19,10 @@ class WideCollapser {
   void run() {
     if (binary_.nodes.empty()) return;
     count_subtrees();
-    // About one pack per three triangles and one node per four packs.
-    wide_.blocks.reserve(binary_.triangles.size() * 2 + WideBvh<Width>::kNodeBlocks);
+    // Measured: about one pack (5 blocks) per three triangles and one node
+    // (up to 7 blocks) per three packs, so 2.5 blocks per triangle leaves
+    // room without a reallocation (a copy of the whole tree) at the end.
+    wide_.blocks.reserve(binary_.triangles.size() * 5 / 2 + WideBvh<Width>::kNodeBlocks);
     // The root becomes the wide root's only child when it is a leaf, so
     // the kernel always starts at a node.
     if (binary_.nodes[0].is_leaf()) {
