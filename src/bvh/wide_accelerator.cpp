@@ -70,10 +70,7 @@ std::unique_ptr<Accelerator> make_wide_accelerator(const TriangleMesh& mesh, con
     const WideNode<Width>& node = bvh.node(node_block);
     for (int slot = 0; slot < Width; ++slot) {
       if (!ChildRef::is_leaf(node.child[slot]) || node.bounds[0][slot] > node.bounds[3][slot]) continue;
-      std::size_t triangles = 0;
-      for (std::uint32_t p = 0; p < ChildRef::pack_count(node.child[slot]); ++p)
-        for (std::uint32_t id : bvh.pack(ChildRef::first_pack(node.child[slot]), p).id)
-          triangles += id != kInvalidPrim;
+      const std::size_t triangles = bvh.leaf_triangles(node.child[slot]);
       ++leaves;
       leaf_triangles += triangles;
       max_leaf = std::max(max_leaf, triangles);

@@ -200,12 +200,7 @@ template <int Width>
 double sah_cost_of(const WideBvh<Width>& bvh, std::uint32_t ref, const Aabb& bounds, float traversal_cost,
                    float triangle_cost) {
   const double area = bounds.half_area();
-  if (ChildRef::is_leaf(ref)) {
-    std::size_t triangles = 0;
-    for (std::uint32_t p = 0; p < ChildRef::pack_count(ref); ++p)
-      for (std::uint32_t id : bvh.pack(ChildRef::first_pack(ref), p).id) triangles += id != kInvalidPrim;
-    return area * triangle_cost * double(triangles);
-  }
+  if (ChildRef::is_leaf(ref)) return area * triangle_cost * double(bvh.leaf_triangles(ref));
   const WideNode<Width>& node = bvh.node(ref);
   double cost = area * traversal_cost;
   for (int slot = 0; slot < Width; ++slot) {

@@ -7,6 +7,7 @@
 // once by CPU detection (see WideIsa), so one binary runs on any x86-64.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <new>
 #include <string>
@@ -105,6 +106,14 @@ struct WideBvh {
   // The p-th pack of the leaf whose first block is `first`.
   const TrianglePack& pack(std::uint32_t first, std::uint32_t p) const {
     return *std::launder(reinterpret_cast<const TrianglePack*>(blocks.data() + first + p * kPackBlocks));
+  }
+
+  // Triangles (used lanes) of the leaf `ref`.
+  std::size_t leaf_triangles(std::uint32_t ref) const {
+    std::size_t triangles = 0;
+    for (std::uint32_t p = 0; p < ChildRef::pack_count(ref); ++p)
+      for (std::uint32_t id : pack(ChildRef::first_pack(ref), p).id) triangles += id != kInvalidPrim;
+    return triangles;
   }
 
   // Single-ray queries, with the same answers as Bvh2 (closest hit, lowest
