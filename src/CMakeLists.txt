@@ -11,6 +11,7 @@ add_library(rtaccel
   bvh/spatial_split_builder.cpp
   bvh/spatial_split_binning.cpp
   bvh/bvh2.cpp
+  bvh/refit.cpp
   bvh/bvh2_accelerator.cpp
   bvh/wide_bvh.cpp
   bvh/wide_collapse.cpp
@@ -19,6 +20,8 @@ add_library(rtaccel
   bvh/wide_kernel_avx2.cpp
   grid/grid_builder.cpp
   grid/grid_accelerator.cpp
+  scene/affine.cpp
+  scene/scene.cpp
 )
 add_library(rtaccel::rtaccel ALIAS rtaccel)
 target_include_directories(rtaccel PUBLIC

@@ -20,13 +20,15 @@ namespace {
 
 using Factory = std::function<std::unique_ptr<Accelerator>(const TriangleMesh&, const BuildOptions&)>;
 
-template <class Builder>
+// kRefittable: whether the builder's leaves hold whole triangles, whose
+// boxes a refit can recompute (not spatial splits' clipped references).
+template <class Builder, bool kRefittable = true>
 Factory bvh2_factory(const char* name) {
   return [name](const TriangleMesh& mesh, const BuildOptions& options) -> std::unique_ptr<Accelerator> {
     const auto start = std::chrono::steady_clock::now();
     bvh::Bvh2 tree = Builder(options).build(mesh);
     const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    return bvh::make_bvh2_accelerator(name, std::move(tree), mesh, options, build_ms);
+    return bvh::make_bvh2_accelerator(name, std::move(tree), mesh, options, build_ms, kRefittable);
   };
 }
 
@@ -41,7 +43,7 @@ const std::vector<Registration>& registry() {
       {"bvh-median", bvh2_factory<bvh::ObjectMedianBuilder>("bvh-median")},
       {"bvh-sah", bvh2_factory<bvh::BinnedSahBuilder>("bvh-sah")},
       {"bvh-sweep", bvh2_factory<bvh::SweepSahBuilder>("bvh-sweep")},
-      {"bvh-sbvh", bvh2_factory<bvh::SpatialSplitBuilder>("bvh-sbvh")},
+      {"bvh-sbvh", bvh2_factory<bvh::SpatialSplitBuilder, false>("bvh-sbvh")},
       {"bvh4", bvh::make_wide_accelerator<4>},
       {"bvh8", bvh::make_wide_accelerator<8>},
       {"grid", grid::make_grid_accelerator},

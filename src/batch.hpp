@@ -14,6 +14,7 @@
 #include "rtaccel/accelerator.hpp"
 #include "rtaccel/bvh/traverse.hpp"
 #include "rtaccel/geometry.hpp"
+#include "rtaccel/triangle.hpp"
 
 namespace rtaccel::detail {
 
@@ -38,40 +39,6 @@ inline void check_batch_sizes(std::size_t rays, std::size_t results) {
   if (rays != results)
     throw std::invalid_argument("batch query: " + std::to_string(rays) + " rays but room for " +
                                 std::to_string(results) + " results");
-}
-
-// Closest-hit, any-hit and counting batches over any structure with inline
-// intersect<Test>(ray[, counters]) -> Hit and occluded<Test>(ray) -> bool.
-template <class Test, class Structure>
-void intersect_batch(const Structure& structure, unsigned threads, std::span<const Ray> rays, std::span<Hit> hits) {
-  check_batch_sizes(rays.size(), hits.size());
-  for_each_ray_parallel(threads, rays.size(), [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) hits[i] = structure.template intersect<Test>(rays[i]);
-  });
-}
-
-template <class Test, class Structure>
-void occluded_batch(const Structure& structure, unsigned threads, std::span<const Ray> rays,
-                    std::span<std::uint8_t> occluded) {
-  check_batch_sizes(rays.size(), occluded.size());
-  for_each_ray_parallel(threads, rays.size(), [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) occluded[i] = structure.template occluded<Test>(rays[i]) ? 1 : 0;
-  });
-}
-
-template <class Test, class Structure>
-void intersect_counting_batch(const Structure& structure, unsigned threads, std::span<const Ray> rays,
-                              std::span<Hit> hits, std::span<RayCost> costs) {
-  check_batch_sizes(rays.size(), hits.size());
-  check_batch_sizes(rays.size(), costs.size());
-  for_each_ray_parallel(threads, rays.size(), [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      bvh::TraversalCounters counters;
-      hits[i] = structure.template intersect<Test>(rays[i], counters);
-      costs[i] = {static_cast<std::uint32_t>(counters.nodes_visited),
-                  static_cast<std::uint32_t>(counters.triangles_tested)};
-    }
-  });
 }
 
 // Runs body.template operator()<Test>() with the chosen triangle test: the

@@ -12,7 +12,8 @@ const char* to_string(TriangleFlag flag) {
   return "unknown";
 }
 
-static TriangleFlag classify(const TriangleMesh& mesh, const std::array<std::uint32_t, 3>& tri) {
+namespace {
+TriangleFlag classify_corners(const TriangleMesh& mesh, const std::array<std::uint32_t, 3>& tri) {
   const std::size_t vertex_count = mesh.positions.size();
   if (tri[0] >= vertex_count || tri[1] >= vertex_count || tri[2] >= vertex_count)
     return TriangleFlag::index_out_of_range;
@@ -24,13 +25,14 @@ static TriangleFlag classify(const TriangleMesh& mesh, const std::array<std::uin
   if (!is_finite(n)) return TriangleFlag::non_finite;
   return TriangleFlag::valid;
 }
+}  // namespace
 
 MeshValidation TriangleMesh::validate() const {
   MeshValidation result;
   result.triangles = indices.size();
   result.flags.resize(indices.size());
   for (std::size_t i = 0; i < indices.size(); ++i) {
-    const TriangleFlag flag = classify(*this, indices[i]);
+    const TriangleFlag flag = classify_corners(*this, indices[i]);
     result.flags[i] = flag;
     switch (flag) {
       case TriangleFlag::valid: ++result.valid; break;
@@ -40,6 +42,14 @@ MeshValidation TriangleMesh::validate() const {
     }
   }
   return result;
+}
+
+TriangleFlag TriangleMesh::classify(std::size_t i) const { return classify_corners(*this, indices[i]); }
+
+std::size_t TriangleMesh::count_valid() const {
+  std::size_t valid = 0;
+  for (const auto& tri : indices) valid += classify_corners(*this, tri) == TriangleFlag::valid ? 1 : 0;
+  return valid;
 }
 
 Aabb TriangleMesh::bounds() const {

@@ -15,6 +15,8 @@ add_executable(rtaccel_core_tests
   core/sah_builders_test.cpp
   core/spatial_split_test.cpp
   core/wide_bvh_test.cpp
+  core/scene_test.cpp
+  core/refit_test.cpp
 )
 target_link_libraries(rtaccel_core_tests PRIVATE rtaccel rtaccel_io GTest::gtest_main)
 # The real closed meshes of the leak test (scripts/fetch-meshes.sh); found

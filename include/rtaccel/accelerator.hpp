@@ -74,6 +74,10 @@ struct AccelStats {
   }
   std::size_t bytes_per_node = 0;
   double sah_cost = 0;  // with the cost constants below; 0 where not meaningful
+  // sah_cost right after the build; sah_cost moves away from it with each
+  // refit (the rebuild policy of Scene compares the two).
+  double sah_cost_at_build = 0;
+  std::size_t refits = 0;  // refits since the build
   float sah_traversal_cost = 0;
   float sah_triangle_cost = 0;
   double build_ms = 0;
@@ -103,6 +107,20 @@ class Accelerator {
   // Closest hit as intersect(), also counting each ray's work. A separately
   // compiled instance of the same traversal: the fast path pays nothing.
   virtual void intersect_counting(std::span<const Ray> rays, std::span<Hit> hits, std::span<RayCost> costs) const = 0;
+
+  // Refitting (rtaccel/bvh/refit.hpp): the structure follows the mesh's new
+  // vertex positions and keeps its tree. Every BVH but bvh-sbvh can, and
+  // naive; the grid cannot (its cells would have to be rebinned).
+  virtual bool can_refit() const { return false; }
+  // Refits to `mesh` and returns true; returns false and changes nothing
+  // where it cannot: the structure cannot be refitted, or the mesh has other
+  // triangles (another count, or a triangle that became valid or invalid),
+  // which needs a new build. Not to be called while a query runs on this
+  // accelerator. Afterwards stats().sah_cost is the refitted tree's cost.
+  virtual bool refit(const TriangleMesh& mesh) {
+    (void)mesh;
+    return false;
+  }
 };
 
 // Thrown for an unknown accelerator name or an option out of range.

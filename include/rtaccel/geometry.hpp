@@ -1,6 +1,8 @@
 // Basic geometry: vectors, boxes, rays and hits.
-// Ray and Hit have exactly the layout of the .rays / .hits file records
-// (see docs/file-formats.md), so a file body can be viewed as std::span<Ray>.
+// Ray has exactly the layout of the .rays file record (see
+// docs/file-formats.md), so a file body can be viewed as std::span<Ray>; Hit
+// is the in-memory answer, which the .hits readers and writers map to their
+// version-1 (mesh) or version-2 (scene) records.
 #pragma once
 
 #include <algorithm>
@@ -82,15 +84,20 @@ struct Ray {
 };
 
 inline constexpr std::uint32_t kInvalidPrim = 0xFFFFFFFFu;
+inline constexpr std::uint32_t kInvalidId = 0xFFFFFFFFu;
 
-// One record of a .hits file: 16 bytes. prim is the triangle's index in the
-// mesh; u and v are the barycentric weights of its second and third vertex.
-// A miss has t = +inf, prim = kInvalidPrim, u = v = 0.
+// A query's answer. prim is the triangle's index in its mesh; u and v are the
+// barycentric weights of its second and third vertex. geom and inst name the
+// mesh (its geometry id in the scene) and the instance (its user id) that a
+// scene query hit; a single-mesh Accelerator leaves them kInvalidId. A miss
+// has t = +inf, prim = geom = inst = kInvalidPrim, u = v = 0.
 struct Hit {
   float t = std::numeric_limits<float>::infinity();
   std::uint32_t prim = kInvalidPrim;
   float u = 0.0f;
   float v = 0.0f;
+  std::uint32_t geom = kInvalidId;
+  std::uint32_t inst = kInvalidId;
 
   constexpr bool is_hit() const { return prim != kInvalidPrim; }
 };
@@ -99,9 +106,11 @@ static_assert(sizeof(Vec3f) == 12);
 static_assert(sizeof(Ray) == 32 && alignof(Ray) == 4);
 static_assert(offsetof(Ray, org) == 0 && offsetof(Ray, tmin) == 12);
 static_assert(offsetof(Ray, dir) == 16 && offsetof(Ray, tmax) == 28);
-static_assert(sizeof(Hit) == 16);
+// The .hits version-2 record's layout, so a scene's hits can be written as they are.
+static_assert(sizeof(Hit) == 24);
 static_assert(offsetof(Hit, t) == 0 && offsetof(Hit, prim) == 4);
 static_assert(offsetof(Hit, u) == 8 && offsetof(Hit, v) == 12);
+static_assert(offsetof(Hit, geom) == 16 && offsetof(Hit, inst) == 20);
 
 // A ray that can never hit anything: a NaN anywhere, an infinite origin or
 // direction component (org + t * dir is then infinite or NaN for every t),

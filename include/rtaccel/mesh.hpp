@@ -47,6 +47,10 @@ struct TriangleMesh {
   // product of its edges is exactly zero: such a triangle has no plane, and
   // no ray test can report a meaningful hit on it.
   MeshValidation validate() const;
+  // The flag validate() gives triangle i, without allocating.
+  TriangleFlag classify(std::size_t i) const;
+  // validate().valid, without allocating (refits call it every frame).
+  std::size_t count_valid() const;
 
   // Box over the vertices of the valid triangles (empty box if there are none).
   Aabb bounds() const;

@@ -282,4 +282,9 @@ Bvh2 BinnedSahBuilder::build(const TriangleMesh& mesh) const {
   return build_top_down(mesh, options_.max_depth, options_.threads, SahSplitPolicy(options_));
 }
 
+std::vector<Bvh2Node> BinnedSahBuilder::build(std::span<const Aabb> boxes,
+                                              std::vector<std::uint32_t>& leaf_order) const {
+  return build_top_down(boxes, options_.max_depth, options_.threads, SahSplitPolicy(options_), leaf_order);
+}
+
 }  // namespace rtaccel::bvh

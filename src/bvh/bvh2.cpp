@@ -20,6 +20,17 @@ std::vector<BuildPrimitive> make_build_primitives(const TriangleMesh& mesh) {
   return primitives;
 }
 
+std::vector<BuildPrimitive> make_build_primitives(std::span<const Aabb> boxes) {
+  std::vector<BuildPrimitive> primitives;
+  primitives.reserve(boxes.size());
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    const Aabb& box = boxes[i];
+    if (box.is_empty() || !is_finite(box.min) || !is_finite(box.max)) continue;
+    primitives.push_back({box, box.min * 0.5f + box.max * 0.5f, static_cast<std::uint32_t>(i)});
+  }
+  return primitives;
+}
+
 void store_leaf_triangles(const TriangleMesh& mesh, std::span<const BuildPrimitive> leaf_order, Bvh2& bvh) {
   bvh.triangles.resize(leaf_order.size());
   bvh.triangle_ids.resize(leaf_order.size());

@@ -7,8 +7,27 @@
 
 namespace rtaccel::bvh {
 
+namespace {
+
+// A binary tree of any builder but the spatial-split one is refitted in place.
+struct Bvh2Tracer : detail::InlineTracer<Bvh2> {
+  bool refittable = false;  // every leaf holds whole triangles, each once
+
+  bool can_refit() const { return refittable; }
+  template <class Visit>
+  void for_each_triangle_id(Visit&& visit) const {
+    for (const std::uint32_t id : structure.triangle_ids) visit(id);
+  }
+  void refit(const TriangleMesh& mesh, unsigned threads) { bvh::refit(structure, mesh, threads); }
+  double sah_cost(float traversal_cost, float triangle_cost) const {
+    return measure_shape(structure, traversal_cost, triangle_cost).sah_cost;
+  }
+};
+
+}  // namespace
+
 std::unique_ptr<Accelerator> make_bvh2_accelerator(std::string name, Bvh2 bvh, const TriangleMesh& mesh,
-                                                   const BuildOptions& options, double build_ms) {
+                                                   const BuildOptions& options, double build_ms, bool refittable) {
   const Bvh2Shape shape = measure_shape(bvh, options.sah_traversal_cost, options.sah_triangle_cost);
   AccelStats stats;
   stats.accel = std::move(name);
@@ -36,7 +55,9 @@ std::unique_ptr<Accelerator> make_bvh2_accelerator(std::string name, Bvh2 bvh, c
   stats.sah_traversal_cost = options.sah_traversal_cost;
   stats.sah_triangle_cost = options.sah_triangle_cost;
   stats.build_ms = build_ms;
-  return std::make_unique<detail::StructureAccelerator<Bvh2>>(std::move(bvh), options, std::move(stats));
+  Bvh2Tracer tracer{{std::move(bvh)}};
+  tracer.refittable = refittable && tracer.structure.triangle_ids.size() == distinct;
+  return std::make_unique<detail::StructureAccelerator<Bvh2Tracer>>(std::move(tracer), options, std::move(stats));
 }
 
 }  // namespace rtaccel::bvh

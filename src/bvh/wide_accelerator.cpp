@@ -3,8 +3,9 @@
 #include <chrono>
 #include <string>
 
-#include "../batch.hpp"
+#include "../structure_accelerator.hpp"
 #include "rtaccel/bvh/binned_sah_builder.hpp"
+#include "rtaccel/bvh/refit.hpp"
 #include "rtaccel/bvh/wide_bvh.hpp"
 #include "wide_kernels.hpp"
 
@@ -12,44 +13,31 @@ namespace rtaccel::bvh {
 
 namespace {
 
+// The wide tree and the kernel chosen for it: each range crosses into the
+// kernel once.
 template <int Width>
-class WideAccelerator final : public Accelerator {
- public:
-  WideAccelerator(WideBvh<Width> bvh, const BuildOptions& options, WideIsa isa, AccelStats stats)
-      : bvh_(std::move(bvh)),
-        kernels_(wide_kernels<Width>(isa)),
-        threads_(options.threads),
-        test_(options.triangle_test),
-        stats_(std::move(stats)) {}
+struct WideTracer {
+  WideBvh<Width> bvh;
+  WideKernels<Width> kernels;
 
-  void intersect(std::span<const Ray> rays, std::span<Hit> hits) const override {
-    detail::check_batch_sizes(rays.size(), hits.size());
-    detail::for_each_ray_parallel(threads_, rays.size(), [&](std::size_t begin, std::size_t end) {
-      kernels_.intersect(bvh_, test_, rays.data() + begin, hits.data() + begin, end - begin);
-    });
+  void intersect(TriangleTest test, const Ray* rays, Hit* hits, std::size_t count) const {
+    kernels.intersect(bvh, test, rays, hits, count);
   }
-  void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const override {
-    detail::check_batch_sizes(rays.size(), occluded.size());
-    detail::for_each_ray_parallel(threads_, rays.size(), [&](std::size_t begin, std::size_t end) {
-      kernels_.occluded(bvh_, test_, rays.data() + begin, occluded.data() + begin, end - begin);
-    });
+  void occluded(TriangleTest test, const Ray* rays, std::uint8_t* occluded, std::size_t count) const {
+    kernels.occluded(bvh, test, rays, occluded, count);
   }
-  void intersect_counting(std::span<const Ray> rays, std::span<Hit> hits, std::span<RayCost> costs) const override {
-    detail::check_batch_sizes(rays.size(), hits.size());
-    detail::check_batch_sizes(rays.size(), costs.size());
-    detail::for_each_ray_parallel(threads_, rays.size(), [&](std::size_t begin, std::size_t end) {
-      kernels_.intersect_counting(bvh_, test_, rays.data() + begin, hits.data() + begin, costs.data() + begin,
-                                  end - begin);
-    });
+  void intersect_counting(TriangleTest test, const Ray* rays, Hit* hits, RayCost* costs, std::size_t count) const {
+    kernels.intersect_counting(bvh, test, rays, hits, costs, count);
   }
-  AccelStats stats() const override { return stats_; }
-
- private:
-  WideBvh<Width> bvh_;
-  WideKernels<Width> kernels_;
-  unsigned threads_;
-  TriangleTest test_;
-  AccelStats stats_;
+  bool can_refit() const { return true; }
+  template <class Visit>
+  void for_each_triangle_id(Visit&& visit) const {
+    bvh::for_each_triangle_id(bvh, visit);
+  }
+  void refit(const TriangleMesh& mesh, unsigned threads) { bvh::refit(bvh, mesh, threads); }
+  double sah_cost(float traversal_cost, float triangle_cost) const {
+    return wide_sah_cost(bvh, traversal_cost, triangle_cost);
+  }
 };
 
 }  // namespace
@@ -92,7 +80,8 @@ std::unique_ptr<Accelerator> make_wide_accelerator(const TriangleMesh& mesh, con
   stats.build_ms = build_ms;
   stats.triangle_test = to_string(options.triangle_test);
   stats.simd = to_string(isa);
-  return std::make_unique<WideAccelerator<Width>>(std::move(bvh), options, isa, std::move(stats));
+  return std::make_unique<detail::StructureAccelerator<WideTracer<Width>>>(
+      WideTracer<Width>{std::move(bvh), wide_kernels<Width>(isa)}, options, std::move(stats));
 }
 
 template std::unique_ptr<Accelerator> make_wide_accelerator<4>(const TriangleMesh&, const BuildOptions&);

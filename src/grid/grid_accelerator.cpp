@@ -34,7 +34,8 @@ std::unique_ptr<Accelerator> make_grid_accelerator(const TriangleMesh& mesh, con
   stats.node_bytes = grid.cell_offsets.size() * sizeof(std::uint32_t);
   stats.index_bytes = (grid.references.size() + grid.triangle_ids.size()) * sizeof(std::uint32_t);
   stats.triangle_bytes = grid.triangles.size() * sizeof(TriangleVertices);
-  return std::make_unique<detail::StructureAccelerator<UniformGrid>>(std::move(grid), options, std::move(stats));
+  return std::make_unique<detail::StructureAccelerator<detail::InlineTracer<UniformGrid>>>(
+      detail::InlineTracer<UniformGrid>{std::move(grid)}, options, std::move(stats));
 }
 
 }  // namespace rtaccel::grid

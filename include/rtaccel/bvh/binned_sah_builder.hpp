@@ -4,6 +4,10 @@
 // cheapest of the bin boundaries (by SAH) becomes the split.
 #pragma once
 
+#include <cstdint>
+#include <span>
+#include <vector>
+
 #include "rtaccel/accelerator.hpp"
 #include "rtaccel/bvh/bvh2.hpp"
 
@@ -15,6 +19,11 @@ class BinnedSahBuilder {
   // leaf never holds more triangles, except at max_depth) and max_depth.
   explicit BinnedSahBuilder(const BuildOptions& options) : options_(options) {}
   Bvh2 build(const TriangleMesh& mesh) const;
+  // A tree over arbitrary boxes (a scene's instances, a user's primitives):
+  // boxes that are empty or not finite are left out; leaf_order receives
+  // the box indices in leaf order, which the leaves' first_index and
+  // triangle_count index. The nodes carry the same pad as a mesh's.
+  std::vector<Bvh2Node> build(std::span<const Aabb> boxes, std::vector<std::uint32_t>& leaf_order) const;
 
  private:
   BuildOptions options_;

@@ -331,26 +331,53 @@ inline void store_leaf_order(const TriangleMesh& mesh, std::span<const BuildPrim
   });
 }
 
-// Builds the tree over the mesh's valid triangles with `threads` threads (see
-// BuildOptions::threads) and a split policy over primitive spans, called as
-// policy(primitives, node_bounds, parallel) for the node's primitives and
-// otherwise as a range policy: it reorders the span in place.
+// Builds the tree over `primitives`, which it reorders into leaf order, with
+// `threads` threads (see BuildOptions::threads) and a split policy over
+// primitive spans, called as policy(primitives, node_bounds, parallel) for
+// the node's primitives and otherwise as a range policy: it reorders the
+// span in place. The builders see boxes and centroids only, so the same
+// policies build a mesh's tree, a scene's top level over instance boxes and
+// a tree over a user's own primitives. Calls after_build(parallel) inside the
+// build's thread arena once the nodes are done.
+template <class SplitPolicy, class AfterBuild>
+std::vector<Bvh2Node> build_top_down(std::span<BuildPrimitive> primitives, unsigned max_depth, unsigned threads,
+                                     const SplitPolicy& policy, AfterBuild&& after_build) {
+  std::vector<Bvh2Node> nodes;
+  if (primitives.empty()) return nodes;
+  const bool parallel = threads != 1;
+  const auto range_policy = [&](std::size_t begin, std::size_t end, const NodeBounds& bounds, bool parallel_node) {
+    return policy(primitives.subspan(begin, end - begin), bounds, parallel_node);
+  };
+  run_build_arena(threads, [&] {
+    TopDownBuild build(primitives.size(), range_policy, max_depth, parallel);
+    nodes = build.build(bounds_of(primitives, parallel));
+    after_build(parallel);
+  });
+  return nodes;
+}
+
+// Builds the tree over the mesh's valid triangles.
 template <class SplitPolicy>
 Bvh2 build_top_down(const TriangleMesh& mesh, unsigned max_depth, unsigned threads, const SplitPolicy& policy) {
   std::vector<BuildPrimitive> primitives = make_build_primitives(mesh);
   Bvh2 bvh;
-  if (primitives.empty()) return bvh;
-  const bool parallel = threads != 1;
-  const std::span<BuildPrimitive> all(primitives);
-  const auto range_policy = [&](std::size_t begin, std::size_t end, const NodeBounds& bounds, bool parallel_node) {
-    return policy(all.subspan(begin, end - begin), bounds, parallel_node);
-  };
-  run_build_arena(threads, [&] {
-    TopDownBuild build(primitives.size(), range_policy, max_depth, parallel);
-    bvh.nodes = build.build(bounds_of(all, parallel));
-    store_leaf_order(mesh, all, parallel, bvh);
-  });
+  bvh.nodes = build_top_down(std::span<BuildPrimitive>(primitives), max_depth, threads, policy,
+                             [&](bool parallel) { store_leaf_order(mesh, primitives, parallel, bvh); });
   return bvh;
+}
+
+// Builds the tree over boxes: the valid ones (neither empty nor non-finite)
+// become primitives, box index as their id; leaf_order receives the ids in
+// leaf order (a leaf's first_index and count index it).
+template <class SplitPolicy>
+std::vector<Bvh2Node> build_top_down(std::span<const Aabb> boxes, unsigned max_depth, unsigned threads,
+                                     const SplitPolicy& policy, std::vector<std::uint32_t>& leaf_order) {
+  std::vector<BuildPrimitive> primitives = make_build_primitives(boxes);
+  std::vector<Bvh2Node> nodes =
+      build_top_down(std::span<BuildPrimitive>(primitives), max_depth, threads, policy, [](bool) {});
+  leaf_order.resize(primitives.size());
+  for (std::size_t i = 0; i < primitives.size(); ++i) leaf_order[i] = primitives[i].triangle_id;
+  return nodes;
 }
 
 }  // namespace rtaccel::bvh
