@@ -4,9 +4,9 @@
 #   target_link_libraries(app PRIVATE rtaccel::rtaccel rtaccel::io)
 #
 # Layout under the prefix:
-#   include/rtaccel/**            core headers (include/rtaccel/)
-#   include/rtaccel/io/*.hpp      mesh and ray-file I/O (tools/rtaccel/io/)
-#   include/rtaccel/gen/*.hpp     procedural scenes and ray sets (tools/rtaccel/gen/)
+#   include/rtaccel/**            core headers (rtaccel::rtaccel)
+#   include/rtaccel/io/*.hpp      mesh and ray-file I/O (rtaccel::io)
+#   include/rtaccel/gen/*.hpp     procedural scenes and ray sets (rtaccel::io)
 #   lib/librtaccel*.a             the libraries (static unless BUILD_SHARED_LIBS)
 #   lib/cmake/rtaccel/            rtaccelConfig.cmake, its version file, rtaccelTargets*.cmake
 #   bin/rtaccel                   the command-line tool
@@ -20,9 +20,14 @@ install(TARGETS rtaccel
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# io/ and gen/ belong to rtaccel_io, installed below only where it is built;
+# render/ belongs to rtaccel_render, which is internal to the CLI and the bench.
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/rtaccel"
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-  FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h")
+  FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h"
+  PATTERN "io" EXCLUDE
+  PATTERN "gen" EXCLUDE
+  PATTERN "render" EXCLUDE)
 
 # The I/O library and the CLI exist only with RTACCEL_BUILD_TOOLS.
 set(RTACCEL_CONFIG_HAS_IO OFF)
@@ -33,13 +38,9 @@ if(TARGET rtaccel_io)
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  # io/detail/ holds headers internal to the library: not installed.
-  install(DIRECTORY "${PROJECT_SOURCE_DIR}/tools/rtaccel/io/"
-    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rtaccel/io
-    FILES_MATCHING PATTERN "*.hpp"
-    PATTERN "detail" EXCLUDE)
-  install(DIRECTORY "${PROJECT_SOURCE_DIR}/tools/rtaccel/gen/"
-    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rtaccel/gen
+  install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/rtaccel/io"
+                    "${PROJECT_SOURCE_DIR}/include/rtaccel/gen"
+    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rtaccel
     FILES_MATCHING PATTERN "*.hpp")
 endif()
 if(TARGET rtaccel_cli)

@@ -1,5 +1,5 @@
 # Tests of the bench, the pictures and the procedural sphere (bench/,
-# tools/rtaccel/render, tools/rtaccel/gen/procedural_mesh.*). Speed is never
+# src/render, src/gen/procedural_mesh.cpp). Speed is never
 # asserted: the bench is run on tiny scenes for the shape and consistency of
 # its output only.
 add_executable(rtaccel_bench_tests

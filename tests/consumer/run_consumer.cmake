@@ -36,6 +36,15 @@ foreach(f
     message(FATAL_ERROR "consumer: the install lacks ${f}")
   endif()
 endforeach()
+# Headers private to the libraries, and those of the uninstalled render library.
+foreach(f
+    include/rtaccel/io/detail
+    include/rtaccel/gen/random.hpp
+    include/rtaccel/render)
+  if(EXISTS "${prefix}/${f}")
+    message(FATAL_ERROR "consumer: the install holds ${f}, which is not public")
+  endif()
+endforeach()
 file(GLOB_RECURSE config_files "${prefix}/*/rtaccelConfig.cmake")
 list(LENGTH config_files n)
 if(NOT n EQUAL 1)

@@ -1,4 +1,4 @@
-# Scene and ray generator tests (tools/rtaccel/gen).
+# Scene and ray generator tests (src/gen).
 add_executable(rtaccel_gen_tests
   scene_generators_test.cpp
   ray_generators_test.cpp

@@ -1,5 +1,5 @@
 // Midpoint subdivision and the "subdivided:LEVELS:FILE" spec
-// (tools/rtaccel/gen/subdivided_mesh.hpp).
+// (rtaccel/gen/subdivided_mesh.hpp).
 #include "rtaccel/gen/subdivided_mesh.hpp"
 
 #include <gtest/gtest.h>

@@ -12,8 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "rtaccel/io/detail/format_guards.hpp"
-#include "rtaccel/io/detail/text_scan.hpp"
+#include "detail/format_guards.hpp"
+#include "detail/text_scan.hpp"
 #include "rtaccel/io/io_error.hpp"
 
 namespace rtaccel::io::detail {

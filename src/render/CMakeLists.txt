@@ -34,7 +34,7 @@ if(RTACCEL_STB_LIBRARY)
 endif()
 
 add_library(rtaccel_render STATIC image.cpp render.cpp)
-target_include_directories(rtaccel_render PUBLIC ${PROJECT_SOURCE_DIR}/tools)
+target_include_directories(rtaccel_render PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(rtaccel_render SYSTEM PUBLIC ${RTACCEL_STB_INCLUDE_DIR})
 target_link_libraries(rtaccel_render PUBLIC rtaccel rtaccel_io)
 if(rtaccel_stb_linked)

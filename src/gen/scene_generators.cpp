@@ -10,8 +10,8 @@
 #include <string>
 #include <string_view>
 
+#include "random.hpp"
 #include "rtaccel/gen/procedural_mesh.hpp"
-#include "rtaccel/gen/random.hpp"
 #include "rtaccel/gen/subdivided_mesh.hpp"
 #include "rtaccel/io/mesh_import.hpp"
 

@@ -37,9 +37,9 @@
 #include <string_view>
 #include <system_error>
 
-#include "rtaccel/io/detail/file_access.hpp"
-#include "rtaccel/io/detail/format_guards.hpp"
-#include "rtaccel/io/detail/text_scan.hpp"
+#include "detail/file_access.hpp"
+#include "detail/format_guards.hpp"
+#include "detail/text_scan.hpp"
 
 namespace rtaccel::io {
 namespace {

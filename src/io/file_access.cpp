@@ -1,4 +1,4 @@
-#include "rtaccel/io/detail/file_access.hpp"
+#include "detail/file_access.hpp"
 
 #include <algorithm>
 #include <cerrno>

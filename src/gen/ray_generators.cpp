@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "rtaccel/gen/random.hpp"
+#include "random.hpp"
 
 namespace rtaccel::gen {
 namespace {

@@ -12,8 +12,8 @@
 #include <string_view>
 #include <system_error>
 
-#include "rtaccel/io/detail/file_access.hpp"
-#include "rtaccel/io/detail/text_scan.hpp"
+#include "detail/file_access.hpp"
+#include "detail/text_scan.hpp"
 #include "rtaccel/io/mesh_import.hpp"
 
 namespace rtaccel::io {

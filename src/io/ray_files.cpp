@@ -6,7 +6,7 @@
 // size before allocating, then read the body straight into the vector.
 #include "rtaccel/io/ray_files.hpp"
 
-#include "rtaccel/io/detail/file_access.hpp"
+#include "detail/file_access.hpp"
 
 #include <algorithm>
 #include <array>

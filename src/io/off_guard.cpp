@@ -5,8 +5,8 @@
 #include <string>
 #include <string_view>
 
-#include "rtaccel/io/detail/format_guards.hpp"
-#include "rtaccel/io/detail/text_scan.hpp"
+#include "detail/format_guards.hpp"
+#include "detail/text_scan.hpp"
 #include "rtaccel/io/io_error.hpp"
 
 namespace rtaccel::io::detail {

@@ -9,8 +9,8 @@
 #include <string_view>
 #include <vector>
 
-#include "rtaccel/io/detail/format_guards.hpp"
-#include "rtaccel/io/detail/text_scan.hpp"
+#include "detail/format_guards.hpp"
+#include "detail/text_scan.hpp"
 #include "rtaccel/io/io_error.hpp"
 
 namespace rtaccel::io::detail {

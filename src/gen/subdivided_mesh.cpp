@@ -16,7 +16,7 @@
 #include <string_view>
 #include <vector>
 
-#include "rtaccel/gen/random.hpp"
+#include "random.hpp"
 #include "rtaccel/gen/scene_generators.hpp"
 #include "rtaccel/io/io_error.hpp"
 

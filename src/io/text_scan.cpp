@@ -1,4 +1,4 @@
-#include "rtaccel/io/detail/text_scan.hpp"
+#include "detail/text_scan.hpp"
 
 namespace rtaccel::io::detail {
 
