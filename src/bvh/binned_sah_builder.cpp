@@ -8,7 +8,7 @@
 #include <cstring>
 #include <limits>
 
-#include "rtaccel/bvh/top_down_builder.hpp"
+#include "top_down_builder.hpp"
 
 namespace rtaccel::bvh {
 

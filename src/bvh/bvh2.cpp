@@ -1,6 +1,6 @@
 #include <algorithm>
 
-#include "rtaccel/bvh/build_input.hpp"
+#include "build_input.hpp"
 
 namespace rtaccel::bvh {
 

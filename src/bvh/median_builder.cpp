@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "rtaccel/bvh/top_down_builder.hpp"
+#include "top_down_builder.hpp"
 
 namespace rtaccel::bvh {
 

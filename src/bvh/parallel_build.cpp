@@ -9,7 +9,7 @@
 #include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
 
-#include "rtaccel/bvh/top_down_builder.hpp"
+#include "top_down_builder.hpp"
 
 namespace rtaccel::bvh {
 

@@ -14,9 +14,9 @@
 #include <utility>
 #include <vector>
 
-#include "rtaccel/bvh/build_input.hpp"
-#include "rtaccel/bvh/top_down_builder.hpp"
+#include "build_input.hpp"
 #include "spatial_split_binning.hpp"
+#include "top_down_builder.hpp"
 
 namespace rtaccel::bvh {
 

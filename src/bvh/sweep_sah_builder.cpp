@@ -9,7 +9,7 @@
 
 #include <tbb/parallel_sort.h>
 
-#include "rtaccel/bvh/top_down_builder.hpp"
+#include "top_down_builder.hpp"
 
 namespace rtaccel::bvh {
 

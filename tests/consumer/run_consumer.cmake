@@ -38,6 +38,8 @@ foreach(f
 endforeach()
 # Headers private to the libraries, and those of the uninstalled render library.
 foreach(f
+    include/rtaccel/bvh/top_down_builder.hpp
+    include/rtaccel/bvh/build_input.hpp
     include/rtaccel/io/detail
     include/rtaccel/gen/random.hpp
     include/rtaccel/render)

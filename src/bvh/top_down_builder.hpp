@@ -7,7 +7,7 @@
 // thread count: each node's split is computed from exact unions and counts,
 // reordering is serial within a node, and the node array is assembled in the
 // same depth-first order the serial build writes. The oneTBB calls live in
-// src/bvh/median_builder.cpp, so this header needs only the standard library.
+// parallel_build.cpp, so this header needs only the standard library.
 #pragma once
 
 #include <algorithm>
@@ -21,7 +21,7 @@
 #include <utility>
 #include <vector>
 
-#include "rtaccel/bvh/build_input.hpp"
+#include "build_input.hpp"
 
 namespace rtaccel::bvh {
 
