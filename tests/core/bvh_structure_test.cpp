@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 
 #include "rtaccel/bvh/binned_sah_builder.hpp"
 #include "rtaccel/bvh/median_builder.hpp"
@@ -126,7 +128,9 @@ TEST(AccelStats, CountsBytesAndConstants) {
   BuildOptions options;
   options.accel = "bvh-sah";
   options.sah_traversal_cost = 2.0f;
+  const auto before = std::chrono::steady_clock::now();
   auto accel = make_accelerator(mesh, options);
+  const double outer_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - before).count();
   const AccelStats stats = accel->stats();
   EXPECT_EQ(stats.accel, "bvh-sah");
   EXPECT_EQ(stats.triangles, 3000u);
@@ -138,7 +142,13 @@ TEST(AccelStats, CountsBytesAndConstants) {
   EXPECT_EQ(stats.total_bytes(), stats.node_bytes + stats.index_bytes + stats.triangle_bytes);
   EXPECT_FLOAT_EQ(stats.sah_traversal_cost, 2.0f);
   EXPECT_GT(stats.sah_cost, 0);
-  EXPECT_GE(stats.build_ms, 0);
+  // build_ms is timed on the same steady clock inside make_accelerator, so it
+  // lies in (0, outer_ms] whatever the machine's speed: a build of 3000
+  // triangles takes many ticks of a nanosecond clock. A value left unset, or
+  // counted in a finer unit than milliseconds, falls outside.
+  EXPECT_TRUE(std::isfinite(stats.build_ms));
+  EXPECT_GT(stats.build_ms, 0.0);
+  EXPECT_LE(stats.build_ms, outer_ms);
   EXPECT_LE(stats.max_leaf_triangles, options.sah_max_leaf_size);
   EXPECT_NEAR(stats.mean_leaf_triangles * double(stats.leaves), 3000.0, 1e-6);
 }
