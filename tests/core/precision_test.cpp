@@ -121,7 +121,7 @@ TEST_P(FarAndOddScales, HitTrianglesMatchADoubleReference) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Structures, FarAndOddScales, ::testing::Values("bvh-sah", "grid"),
+INSTANTIATE_TEST_SUITE_P(Structures, FarAndOddScales, ::testing::Values("bvh-sah", "bvh4", "bvh8", "grid"),
                          test::accel_param_name);
 
 }  // namespace
