@@ -35,13 +35,3 @@ rtaccel_set_warnings(rtaccel)
 # -ffp-contract=off: no fused multiply-add anywhere, so every structure's
 # float arithmetic is the same (the kernels must match the scalar tests to the bit).
 target_compile_options(rtaccel PRIVATE -Wno-psabi -ffp-contract=off)
-
-# The builders' private headers (bvh/top_down_builder.hpp, bvh/build_input.hpp)
-# are not installed. bvh/wide_collapse.cpp still includes the skeleton as
-# "rtaccel/bvh/top_down_builder.hpp"; this forwarding header in the build tree,
-# on that one file's include path only, keeps it building until it includes
-# "top_down_builder.hpp" itself, when this block goes.
-set(rtaccel_private_forward_dir ${CMAKE_CURRENT_BINARY_DIR}/private_forward)
-file(CONFIGURE OUTPUT ${rtaccel_private_forward_dir}/rtaccel/bvh/top_down_builder.hpp
-  CONTENT "#pragma once\n#include \"${CMAKE_CURRENT_SOURCE_DIR}/bvh/top_down_builder.hpp\"\n")
-set_property(SOURCE bvh/wide_collapse.cpp APPEND PROPERTY INCLUDE_DIRECTORIES ${rtaccel_private_forward_dir})

@@ -6,7 +6,7 @@
 #include <new>
 
 #include "rtaccel/bvh/refit.hpp"
-#include "rtaccel/bvh/top_down_builder.hpp"
+#include "top_down_builder.hpp"
 
 namespace rtaccel::bvh {
 

@@ -4,7 +4,7 @@
 #include <new>
 #include <stdexcept>
 
-#include "rtaccel/bvh/top_down_builder.hpp"
+#include "top_down_builder.hpp"
 #include "rtaccel/bvh/wide_bvh.hpp"
 
 namespace rtaccel::bvh {
