@@ -22,6 +22,7 @@ add_library(rtaccel
   grid/grid_accelerator.cpp
   scene/affine.cpp
   scene/scene.cpp
+  scene/scene_queries.cpp
 )
 add_library(rtaccel::rtaccel ALIAS rtaccel)
 target_include_directories(rtaccel PUBLIC

@@ -11,44 +11,16 @@
 #include <string>
 #include <vector>
 
-#include "../batch.hpp"
 #include "affine.hpp"
-#include "committed_scene.hpp"
+#include "scene_state.hpp"
 #include "rtaccel/bvh/binned_sah_builder.hpp"
-#include "scene_trace.hpp"
 
 namespace rtaccel {
 
+using scene_detail::GeometrySlot;
+using scene_detail::kind_name;
+
 namespace {
-
-struct GeometrySlot {
-  EntryKind kind = EntryKind::mesh;
-  bool enabled = true;
-  bool removed = false;
-  std::uint32_t mask = 0xFFFFFFFFu;
-  // Meshes: an owned copy, or the caller's arrays.
-  TriangleMesh owned;
-  std::optional<MeshView> view;
-  std::shared_ptr<Accelerator> structure;  // as last committed; null before the first build
-  bool moved = false;                      // vertices changed since the last commit
-  Aabb committed_bounds;                   // the valid triangles' box at the last commit
-  // User geometries.
-  std::shared_ptr<const UserGeometry> user;
-  std::shared_ptr<const UserLevel> user_level;
-  // Instances.
-  std::shared_ptr<const Scene> scene;
-  Transform3x4 object_to_world;
-  std::uint32_t instance_id = 0;
-};
-
-const char* kind_name(EntryKind kind) {
-  switch (kind) {
-    case EntryKind::mesh: return "mesh";
-    case EntryKind::user: return "user geometry";
-    case EntryKind::instance: return "instance";
-  }
-  return "geometry";
-}
 
 std::string describe(EntryKind kind, GeometryId id) { return std::string(kind_name(kind)) + " " + std::to_string(id); }
 
@@ -78,31 +50,6 @@ double milliseconds_since(std::chrono::steady_clock::time_point start) {
 }
 
 }  // namespace
-
-struct Scene::State {
-  SceneOptions options;
-  std::vector<GeometrySlot> slots;
-  std::shared_ptr<const Committed> committed;
-  SceneStats stats;
-
-  GeometrySlot& slot(GeometryId id, const char* operation) {
-    if (id >= slots.size() || slots[id].removed)
-      throw SceneError(std::string(operation) + ": no geometry " + std::to_string(id) + " in the scene");
-    return slots[id];
-  }
-  GeometrySlot& slot_of_kind(GeometryId id, EntryKind kind, const char* operation) {
-    GeometrySlot& found = slot(id, operation);
-    if (found.kind != kind)
-      throw SceneError(std::string(operation) + ": geometry " + std::to_string(id) + " is a " +
-                       kind_name(found.kind) + ", not a " + kind_name(kind));
-    return found;
-  }
-  GeometryId add(GeometrySlot slot) {
-    if (slots.size() >= kInvalidId) throw SceneError("scene: too many geometries");
-    slots.push_back(std::move(slot));
-    return static_cast<GeometryId>(slots.size() - 1);
-  }
-};
 
 Scene::Scene(SceneOptions options) : state_(std::make_unique<State>()) {
   // The same checks as a single mesh's build, before any geometry arrives.
@@ -356,49 +303,5 @@ AccelStats Scene::mesh_stats(GeometryId mesh) const {
 }
 
 Aabb Scene::bounds() const { return state_->committed ? state_->committed->bounds : Aabb{}; }
-
-namespace {
-
-const Scene::Committed& committed_or_throw(const std::shared_ptr<const Scene::Committed>& committed) {
-  if (!committed) throw SceneError("scene query: the scene has never been committed");
-  return *committed;
-}
-
-void check_masks(std::size_t rays, std::span<const std::uint32_t> masks) {
-  if (!masks.empty() && masks.size() != rays)
-    throw std::invalid_argument("scene query: " + std::to_string(rays) + " rays but " + std::to_string(masks.size()) +
-                                " masks");
-}
-
-}  // namespace
-
-Hit Scene::intersect(const Ray& ray, std::uint32_t mask) const {
-  return scene_trace::intersect(committed_or_throw(state_->committed), ray, mask);
-}
-
-bool Scene::occluded(const Ray& ray, std::uint32_t mask) const {
-  return scene_trace::occluded(committed_or_throw(state_->committed), ray, mask);
-}
-
-void Scene::intersect(std::span<const Ray> rays, std::span<Hit> hits, std::span<const std::uint32_t> masks) const {
-  const Committed& scene = committed_or_throw(state_->committed);
-  detail::check_batch_sizes(rays.size(), hits.size());
-  check_masks(rays.size(), masks);
-  detail::for_each_ray_parallel(state_->options.build.threads, rays.size(), [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i)
-      hits[i] = scene_trace::intersect(scene, rays[i], masks.empty() ? 0xFFFFFFFFu : masks[i]);
-  });
-}
-
-void Scene::occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded,
-                     std::span<const std::uint32_t> masks) const {
-  const Committed& scene = committed_or_throw(state_->committed);
-  detail::check_batch_sizes(rays.size(), occluded.size());
-  check_masks(rays.size(), masks);
-  detail::for_each_ray_parallel(state_->options.build.threads, rays.size(), [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i)
-      occluded[i] = scene_trace::occluded(scene, rays[i], masks.empty() ? 0xFFFFFFFFu : masks[i]) ? 1 : 0;
-  });
-}
 
 }  // namespace rtaccel

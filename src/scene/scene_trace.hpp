@@ -107,7 +107,7 @@ template <bvh::Query kQuery>
 bool trace(const Scene::Committed& scene, const Ray& ray, std::uint32_t mask, std::uint32_t instance_id, Hit& best) {
   Ray clipped = ray;
   clipped.tmax = std::min(ray.tmax, best.t);
-  return bvh::traverse<kQuery>(scene.top_level, clipped, [&](std::uint32_t first, std::uint32_t count, float& tmax) {
+  const auto trace_leaf = [&](std::uint32_t first, std::uint32_t count, float& tmax) {
     bool found = false;
     for (std::uint32_t i = first; i < first + count; ++i) {
       if (!trace_entry<kQuery>(scene.entries[i], ray, tmax, mask, instance_id, best)) continue;
@@ -116,7 +116,14 @@ bool trace(const Scene::Committed& scene, const Ray& ray, std::uint32_t mask, st
       found = true;
     }
     return found;
-  });
+  };
+  // A top level that is one leaf (a scene of one entry, the common
+  // instanced object) only culls what the entry's own walk culls anyway.
+  if (scene.top_level.size() == 1) {
+    float tmax = clipped.tmax;
+    return trace_leaf(scene.top_level[0].first_index, scene.top_level[0].triangle_count, tmax);
+  }
+  return bvh::traverse<kQuery>(scene.top_level, clipped, trace_leaf);
 }
 
 // The whole query: the ray made traceable once (rtaccel::TraceableRay), so

@@ -405,3 +405,46 @@ TEST(Scene, UserGeometrySpheresAgainstClosedForm) {
 
 }  // namespace
 }  // namespace rtaccel
+
+namespace rtaccel {
+namespace {
+
+TEST(Scene, OneMeshBatchesAnswerAsTheSingleRayWalk) {
+  // A scene that is one mesh (directly, or one instance of a one-mesh scene)
+  // traces batches straight through the mesh's structure; the single-ray
+  // query always takes the general walk. Both must agree to the bit.
+  const TriangleMesh sphere = gen::displaced_sphere(10);
+  auto object = std::make_shared<Scene>(options_for("bvh8"));
+  object->add_mesh(sphere);
+  object->commit();
+  std::mt19937 rng(3);
+  for (const bool transformed : {false, true}) {
+    Scene world(options_for("bvh8"));
+    world.add_instance(object, transformed ? random_transform(rng, 3.0f) : Transform3x4::identity(), 0xFFFFFFFFu, 4);
+    world.commit();
+    std::vector<Ray> rays = rays_toward(world.bounds(), 3000, 5);
+    rays[0].dir = {std::nanf(""), 0, 0};  // degenerate rays miss on both paths
+    rays[1].tmin = 2 * rays[1].tmax;
+    std::vector<Hit> hits(rays.size());
+    world.intersect(rays, hits);
+    std::vector<std::uint8_t> blocked(rays.size());
+    world.occluded(rays, blocked);
+    std::size_t hit_count = 0;
+    for (std::size_t r = 0; r < rays.size(); ++r) {
+      const Hit single = world.intersect(rays[r]);
+      hit_count += single.is_hit();
+      ASSERT_EQ(single.prim, hits[r].prim) << r;
+      ASSERT_EQ(single.t, hits[r].t) << r;
+      ASSERT_EQ(single.u, hits[r].u) << r;
+      ASSERT_EQ(single.geom, hits[r].geom) << r;
+      ASSERT_EQ(single.inst, hits[r].inst) << r;
+      ASSERT_EQ(world.occluded(rays[r]), blocked[r] != 0) << r;
+    }
+    EXPECT_GT(hit_count, rays.size() / 4);
+    EXPECT_FALSE(hits[0].is_hit());
+    EXPECT_FALSE(hits[1].is_hit());
+  }
+}
+
+}  // namespace
+}  // namespace rtaccel
