@@ -17,7 +17,6 @@ add_library(rtaccel_embree3 SHARED
   transform.cpp
   scene.cpp
   scene_build.cpp
-  box_bvh.cpp
   ray_queries.cpp
   ray_streams.cpp
   interpolate.cpp

@@ -5,10 +5,10 @@
 
 #include <tbb/task_arena.h>
 
-#include "box_bvh.hpp"
 #include "errors.hpp"
 #include "rtaccel/bvh/binned_sah_builder.hpp"
 #include "rtaccel/bvh/median_builder.hpp"
+#include "rtaccel/bvh/refit.hpp"
 #include "scene.hpp"
 
 namespace rtaccel::embree3 {
@@ -30,20 +30,6 @@ std::uint32_t read_index(const BufferView& view, std::size_t prim, int corner) {
 
 // Embree's quad split: (v0, v1, v3) and (v2, v3, v1).
 constexpr int kQuadCorners[2][3] = {{0, 1, 3}, {2, 3, 1}};
-
-// The corners of one BVH triangle, read from the geometry's current buffers.
-// Indices out of range give NaN corners, which no ray hits.
-TriangleVertices prim_vertices(const Geometry& g, const TrianglePrim& prim) {
-  const BufferView& index = *g.find_buffer(RTC_BUFFER_TYPE_INDEX, 0);
-  const BufferView& vertex = *g.find_buffer(RTC_BUFFER_TYPE_VERTEX, 0);
-  Vec3f v[3];
-  for (int c = 0; c < 3; ++c) {
-    const int corner = prim.quad_half == 0 ? c : kQuadCorners[prim.quad_half - 1][c];
-    const std::uint32_t i = read_index(index, prim.prim_id, corner);
-    v[c] = i < vertex.count ? read_vertex(vertex, i) : Vec3f(std::numeric_limits<float>::quiet_NaN());
-  }
-  return {v[0], v[1], v[2]};
-}
 
 bool has_mesh_buffers(const Geometry& g) {
   return g.find_buffer(RTC_BUFFER_TYPE_INDEX, 0) && g.find_buffer(RTC_BUFFER_TYPE_VERTEX, 0);
@@ -78,9 +64,9 @@ bvh::Bvh2 build_bvh(const TriangleMesh& mesh, RTCBuildQuality quality) {
   }
 }
 
-std::shared_ptr<const TriangleLevel> build_triangles(const Scene& scene) {
-  TriangleMesh mesh;
-  std::vector<TrianglePrim> prims;
+// The triangles and quads of every enabled mesh geometry, as one mesh, and
+// which geometry primitive each triangle came from.
+void gather_triangles(const Scene& scene, TriangleMesh& mesh, std::vector<TrianglePrim>& prims) {
   for (std::uint32_t id = 0; id < scene.geometries.size(); ++id) {
     const Geometry* g = scene.geometries[id].get();
     if (!g || !g->enabled || !is_mesh(*g) || !has_mesh_buffers(*g)) continue;
@@ -102,6 +88,12 @@ std::shared_ptr<const TriangleLevel> build_triangles(const Scene& scene) {
       }
     }
   }
+}
+
+std::shared_ptr<const TriangleLevel> build_triangles(const Scene& scene) {
+  TriangleMesh mesh;
+  std::vector<TrianglePrim> prims;
+  gather_triangles(scene, mesh, prims);
   auto level = std::make_shared<TriangleLevel>();
   level->bvh = build_bvh(mesh, scene.quality);
   std::vector<bool> kept(prims.size(), false);
@@ -117,53 +109,23 @@ std::shared_ptr<const TriangleLevel> build_triangles(const Scene& scene) {
   return level;
 }
 
-const Geometry* mesh_geometry(const Scene& scene, const TrianglePrim& prim) {
-  const Geometry* g = prim.geom_id < scene.geometries.size() ? scene.geometries[prim.geom_id].get() : nullptr;
-  return g && has_mesh_buffers(*g) ? g : nullptr;
-}
-
-// The test of TriangleMesh::validate: finite corners, non-zero cross product.
-bool is_valid_triangle(const TriangleVertices& v) {
-  return is_finite(v.v0) && is_finite(v.v1) && is_finite(v.v2) && !(cross(v.v1 - v.v0, v.v2 - v.v0) == Vec3f(0.0f));
-}
-
-// New corners for the same triangles, then the boxes bottom up (children
-// follow their parent in the node array). Null when the set of valid
-// triangles changed (a kept one is no longer finite, a dropped one became
-// valid): that takes a rebuild.
+// The same tree over the geometries' new vertex positions, by the core's
+// refit (which keeps the node-box pad a fresh build has). Null when the
+// triangles changed (another count, or a triangle that became valid or
+// invalid) or the boxes grew too much: both take a rebuild.
 std::shared_ptr<const TriangleLevel> refit_triangles(const Scene& scene, const TriangleLevel& old) {
-  for (const TrianglePrim& prim : old.dropped) {
-    const Geometry* g = mesh_geometry(scene, prim);
-    if (g && is_valid_triangle(prim_vertices(*g, prim))) return nullptr;
-  }
+  TriangleMesh mesh;
+  std::vector<TrianglePrim> prims;
+  gather_triangles(scene, mesh, prims);
+  const std::size_t built_triangles = old.leaf_prims.size() + old.dropped.size();
+  if (!bvh::holds_same_valid_triangles(mesh, built_triangles, old.bvh.triangle_ids.size(), [&](auto&& visit) {
+        for (const std::uint32_t id : old.bvh.triangle_ids) visit(id);
+      }))
+    return nullptr;
   auto level = std::make_shared<TriangleLevel>(old);
-  bvh::Bvh2& tree = level->bvh;
-  for (std::size_t i = 0; i < tree.triangles.size(); ++i) {
-    const TrianglePrim& prim = level->leaf_prims[i];
-    const Geometry* g = mesh_geometry(scene, prim);
-    if (!g) return nullptr;
-    const TriangleVertices v = prim_vertices(*g, prim);
-    if (!is_finite(v.v0) || !is_finite(v.v1) || !is_finite(v.v2)) return nullptr;
-    tree.triangles[i] = v;
-  }
-  for (std::size_t n = tree.nodes.size(); n-- > 0;) {
-    bvh::Bvh2Node& node = tree.nodes[n];
-    Aabb box;
-    if (node.is_leaf()) {
-      for (std::uint32_t i = node.first_index; i < node.first_index + node.triangle_count; ++i) {
-        box.extend(tree.triangles[i].v0);
-        box.extend(tree.triangles[i].v1);
-        box.extend(tree.triangles[i].v2);
-      }
-    } else {
-      box.extend(tree.nodes[node.first_index].bounds());
-      box.extend(tree.nodes[node.first_index + 1].bounds());
-    }
-    node.bounds_min = box.min;
-    node.bounds_max = box.max;
-  }
-  if (node_area(tree) > kRefitAreaGrowth * level->built_node_area) return nullptr;
-  level->bounds = triangle_bounds(tree);
+  bvh::refit(level->bvh, mesh, scene.device->config.threads);
+  if (node_area(level->bvh) > kRefitAreaGrowth * level->built_node_area) return nullptr;
+  level->bounds = triangle_bounds(level->bvh);
   return level;
 }
 
@@ -211,7 +173,10 @@ std::shared_ptr<const SceneAccel> build_scene_accel(Scene& scene, const SceneAcc
     instance_boxes.push_back(box);
   }
   std::vector<std::uint32_t> order;
-  accel->instance_nodes = build_box_bvh(instance_boxes, order);
+  BuildOptions instance_options;
+  instance_options.threads = 1;
+  instance_options.sah_max_leaf_size = 1;  // an instance costs a whole scene's walk
+  accel->instance_nodes = bvh::BinnedSahBuilder(instance_options).build(instance_boxes, order);
   for (std::uint32_t i : order) {
     accel->bounds.extend(instances[i].bounds);
     accel->instances.push_back(std::move(instances[i]));

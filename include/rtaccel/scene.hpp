@@ -18,9 +18,14 @@
 //
 // Threads: queries are const and may run from any number of threads at once.
 // Nothing may change a scene (add, update, commit) while it is queried, nor
-// commit a scene while a scene that instances it is queried. An instancing
-// scene sees an instanced scene as that scene was at the instancing scene's
-// own commit: commit the instanced scene first, then the scenes above it.
+// commit a scene while a scene that instances it is queried.
+//
+// Order of commits: an instancing scene takes the instanced scene's boxes at
+// its own commit, but a commit that refits the instanced scene's meshes
+// changes them in place (that is what keeps a refit allocation-free). So
+// after committing an instanced scene, commit the scenes that instance it
+// before querying them again (as Embree asks); until then their answers for
+// that instance may miss the moved geometry.
 //
 // Errors: every call that gets bad input (a singular or non-finite
 // transform, an unknown geometry id, a vertex update of the wrong size, an

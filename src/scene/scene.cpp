@@ -152,7 +152,8 @@ void Scene::commit() {
   // Everything that can fail, into new objects: the old commit stays whole.
   struct PendingRefit {
     GeometrySlot* slot;
-    TriangleMesh mesh;  // the positions to refit to (a view's, copied)
+    TriangleMesh view_copy;  // a view's positions, copied; empty for an owned mesh
+    const TriangleMesh& mesh() const { return slot->view ? view_copy : slot->owned; }
   };
   std::vector<PendingRefit> refits;
   std::vector<std::pair<GeometrySlot*, std::shared_ptr<Accelerator>>> built;
@@ -180,7 +181,7 @@ void Scene::commit() {
         } else if (slot.moved) {
           entry.mesh = slot.structure;
           entry.world_bounds = valid_bounds(mesh);
-          refits.push_back({&slot, std::move(mesh)});
+          refits.push_back({&slot, slot.view ? std::move(mesh) : TriangleMesh{}});
         } else {
           entry.mesh = slot.structure;
           entry.world_bounds = slot.committed_bounds;
@@ -254,8 +255,8 @@ void Scene::commit() {
   // keeps the refit.
   for (PendingRefit& pending : refits) {
     GeometrySlot& slot = *pending.slot;
-    if (!slot.structure->refit(pending.mesh)) {
-      auto rebuilt = std::shared_ptr<Accelerator>(make_accelerator(pending.mesh, state.options.build));
+    if (!slot.structure->refit(pending.mesh())) {
+      auto rebuilt = std::shared_ptr<Accelerator>(make_accelerator(pending.mesh(), state.options.build));
       for (Committed::Entry& entry : next->entries)
         if (entry.mesh == slot.structure) entry.mesh = rebuilt;
       slot.structure = rebuilt;
@@ -267,7 +268,7 @@ void Scene::commit() {
     if (state.options.rebuild.mode == RebuildPolicy::Mode::refit_or_rebuild &&
         after.sah_cost > state.options.rebuild.max_sah_growth * after.sah_cost_at_build) {
       try {
-        auto rebuilt = std::shared_ptr<Accelerator>(make_accelerator(pending.mesh, state.options.build));
+        auto rebuilt = std::shared_ptr<Accelerator>(make_accelerator(pending.mesh(), state.options.build));
         for (Committed::Entry& entry : next->entries)
           if (entry.mesh == slot.structure) entry.mesh = rebuilt;
         slot.structure = rebuilt;
