@@ -1,13 +1,15 @@
 // The leak test: on closed meshes, every ray that starts inside must hit, and
 // so must every ray from outside aimed at a point of the surface. Targets are
 // the hardest places for a ray-triangle test: exactly at shared vertices,
-// on shared edges, and random points on the triangles.
+// on shared edges, and random points on the triangles. The same holds for a
+// closed mesh instanced through a Scene under an affine transform.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <random>
 #include <string>
 #include <tuple>
@@ -15,6 +17,7 @@
 
 #include "rtaccel/gen/procedural_mesh.hpp"
 #include "rtaccel/io/mesh_import.hpp"
+#include "rtaccel/scene.hpp"
 #include "test_support.hpp"
 
 namespace rtaccel {
@@ -175,6 +178,103 @@ TEST_P(LeakTest, ClosedMeshesNeverLeak) {
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryAccelerator, LeakTest, ::testing::ValuesIn(accelerator_names()),
+                         test::accel_param_name);
+
+// The same property through a scene: the sphere instanced twice, under a
+// rotation with an anisotropic scale and under a small scale far from the
+// origin, the rays made in world space at the transformed vertices, edge
+// midpoints and interior points. The scene carries each ray into the
+// instance's object space in float; a ray from inside must still leave the
+// closed surface there, and one from outside through an interior point must
+// still cross it. Each ray must hit the instance it was aimed at (the two lie
+// far apart, so no ray reaches the other first).
+Vec3f to_world(const Transform3x4& t, Vec3f p) {
+  Vec3f out;
+  for (int row = 0; row < 3; ++row)
+    out[row] = static_cast<float>(double(t.m[row * 4]) * p.x + double(t.m[row * 4 + 1]) * p.y +
+                                  double(t.m[row * 4 + 2]) * p.z + double(t.m[row * 4 + 3]));
+  return out;
+}
+
+// Rotation by `angle` about the unit axis, times diag(scale), then the offset.
+Transform3x4 rotate_scale_translate(Vec3f axis, double angle, Vec3f scale, Vec3f offset) {
+  const double c = std::cos(angle), s = std::sin(angle), k = 1.0 - c;
+  const double x = axis.x, y = axis.y, z = axis.z;
+  const double r[3][3] = {{c + x * x * k, x * y * k - z * s, x * z * k + y * s},
+                          {y * x * k + z * s, c + y * y * k, y * z * k - x * s},
+                          {z * x * k - y * s, z * y * k + x * s, c + z * z * k}};
+  Transform3x4 t;
+  for (int row = 0; row < 3; ++row) {
+    for (int column = 0; column < 3; ++column) t.m[row * 4 + column] = static_cast<float>(r[row][column] * scale[column]);
+    t.m[row * 4 + 3] = offset[row];
+  }
+  return t;
+}
+
+class SceneLeakTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SceneLeakTest, InstancedTransformedSphereNeverLeaks) {
+  const TriangleMesh sphere = gen::displaced_sphere(40);  // radius 0.8 to 1.2
+  ASSERT_EQ(sphere.validate().valid, sphere.triangle_count());
+  SceneOptions options;
+  options.build.accel = GetParam();
+  auto object = std::make_shared<Scene>(options);
+  object->add_mesh(sphere);
+  object->commit();
+  struct Placement {
+    const char* name;
+    Transform3x4 transform;
+    float largest_scale;
+  };
+  const Placement placements[] = {
+      {"rotated, scaled (2.5, 0.7, 1.3), translated",
+       rotate_scale_translate({0.36f, 0.48f, 0.8f}, 0.9, {2.5f, 0.7f, 1.3f}, {5.1f, -3.3f, 12.7f}), 2.5f},
+      {"rotated, scaled 1/1000, 1000 from the origin",
+       rotate_scale_translate({0.6f, 0.0f, 0.8f}, 2.3, {1e-3f, 1e-3f, 1e-3f}, {1000.3f, -700.1f, 250.7f}), 1e-3f},
+  };
+  Scene world(options);
+  for (std::uint32_t i = 0; i < 2; ++i) world.add_instance(object, placements[i].transform, 0xFFFFFFFFu, 70 + i);
+  world.commit();
+
+  const bool naive = GetParam() == "naive";
+  const std::size_t rays_per_set = naive ? 600 : 100000;
+  std::mt19937 rng(2025);
+  std::size_t total_rays = 0;
+  for (std::uint32_t i = 0; i < 2; ++i) {
+    const Placement& placement = placements[i];
+    std::vector<Vec3f> targets = surface_targets(sphere, rays_per_set, rng);
+    for (Vec3f& target : targets) target = to_world(placement.transform, target);
+    // Interior points: the centre, then random points within 0.6 of it
+    // (inside the sphere's smallest radius), carried into world space.
+    LeakCase scene{placement.name, {}, {}, 0.0f, 3.0f * placement.largest_scale};
+    std::normal_distribution<float> gauss(0.0f, 1.0f);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    scene.interior_points.push_back(to_world(placement.transform, {0, 0, 0}));
+    while (scene.interior_points.size() < 4096) {
+      const Vec3f offset = normalize(Vec3f{gauss(rng), gauss(rng), gauss(rng)}) * (0.6f * unit(rng));
+      scene.interior_points.push_back(to_world(placement.transform, offset));
+    }
+    for (bool inside : {true, false}) {
+      const std::vector<Ray> rays = leak_rays(scene, targets, rng, inside);
+      total_rays += rays.size();
+      std::vector<Hit> hits(rays.size());
+      std::vector<std::uint8_t> occluded(rays.size());
+      world.intersect(rays, hits);
+      world.occluded(rays, occluded);
+      std::size_t misses = 0, other_instance = 0;
+      for (std::size_t r = 0; r < rays.size(); ++r) {
+        misses += !hits[r].is_hit() + !occluded[r];
+        other_instance += hits[r].is_hit() && hits[r].inst != 70 + i;
+      }
+      EXPECT_EQ(misses, 0u) << GetParam() << " on the instance " << placement.name << ", rays from "
+                            << (inside ? "inside" : "outside");
+      EXPECT_EQ(other_instance, 0u) << GetParam() << " on the instance " << placement.name;
+    }
+  }
+  EXPECT_EQ(total_rays, 4 * rays_per_set);
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryAccelerator, SceneLeakTest, ::testing::ValuesIn(accelerator_names()),
                          test::accel_param_name);
 
 // Closed: every edge, taken by its two end positions (not indices), belongs
