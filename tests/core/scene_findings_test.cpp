@@ -44,6 +44,30 @@ TEST(SceneFinding, DISABLED_OwnedMeshCanBeUpdatedAfterARefit) {
   }
 }
 
+// Finding 1, second symptom (found by fuzz_scene_build): the same move
+// happens in a commit that then fails, since the pending refits are
+// gathered before the instances are checked. The failed commit answers as
+// before, as it must, but the mesh's pending update is gone with its copy:
+// the next successful commit rebuilds the mesh from no triangles at all, and
+// it disappears from the scene.
+TEST(SceneFinding, DISABLED_FailedCommitKeepsAPendingOwnedMeshUpdate) {
+  Scene scene;
+  const TriangleMesh square = unit_square();
+  const GeometryId id = scene.add_mesh(square);
+  scene.commit();
+  std::vector<Vec3f> moved = square.positions;
+  for (Vec3f& p : moved) p.z += 1;
+  scene.update_vertices(id, moved);
+  const GeometryId bad = scene.add_instance(std::make_shared<Scene>(), Transform3x4::identity());
+  EXPECT_THROW(scene.commit(), SceneError);  // an instance of a scene never committed
+  const Ray down = make_ray({0.25f, 0.25f, 5}, {0, 0, -1});
+  EXPECT_FLOAT_EQ(scene.intersect(down).t, 5.0f);  // the last commit, intact
+  scene.remove(bad);
+  scene.commit();
+  EXPECT_EQ(scene.stats().triangles, 2u);
+  EXPECT_FLOAT_EQ(scene.intersect(down).t, 4.0f);  // the update, applied
+}
+
 // Finding 2. scene.hpp: "An instancing scene sees an instanced scene as that
 // scene was at the instancing scene's own commit". A commit of the instanced
 // scene that refits a mesh refits the structure in place, and that structure
