@@ -55,6 +55,7 @@ foreach(format obj ply off)
     DEFINITIONS RTACCEL_FUZZ_MESH_EXTENSION=".${format}")
 endforeach()
 rtaccel_add_fuzzer(fuzz_build_trace SOURCES fuzz_build_trace.cpp fuzz_scene.cpp LIBRARIES rtaccel)
+rtaccel_add_fuzzer(fuzz_scene_build SOURCES fuzz_scene_build.cpp LIBRARIES rtaccel)
 
 # The seed-corpus generator (not a fuzzer; run by hand, see docs/fuzzing.md).
 add_executable(fuzz_make_seeds make_seeds.cpp fuzz_scene.cpp)
@@ -63,5 +64,5 @@ target_include_directories(fuzz_make_seeds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 rtaccel_set_warnings(fuzz_make_seeds)
 
 set(RTACCEL_FUZZ_TARGETS fuzz_rays_reader fuzz_hits_reader fuzz_mesh_import_obj fuzz_mesh_import_ply
-    fuzz_mesh_import_off fuzz_build_trace)
+    fuzz_mesh_import_off fuzz_build_trace fuzz_scene_build)
 add_custom_target(fuzz_targets DEPENDS ${RTACCEL_FUZZ_TARGETS})

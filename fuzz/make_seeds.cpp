@@ -1,13 +1,16 @@
 // Writes the committed seed corpus, fuzz/corpus/<target>/: valid files made
 // by the library's own writers, small hand-written meshes in each format,
-// and build_trace scenes in the fuzz_scene.hpp layout. Run by hand when the
+// build_trace scenes in the fuzz_scene.hpp layout, and scene programs in
+// fuzz_scene_build.cpp's layout. Run by hand when the
 // seeds need to change (docs/fuzzing.md):
 //   build-fuzz/fuzz/fuzz_make_seeds fuzz/corpus
+#include <array>
 #include <bit>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <limits>
 #include <string>
 #include <vector>
@@ -200,6 +203,203 @@ void build_trace_seeds(const fs::path& dir) {
   }
 }
 
+// Programs in fuzz_scene_build.cpp's layout: op bytes and their operands.
+// The writer tracks whether the top scene has committed, since a check reads
+// one block of ray bytes per traced scene.
+struct SceneProgram {
+  std::string bytes;
+  bool top_committed = false;
+
+  explicit SceneProgram(int options) { u8(options); }
+  SceneProgram& u8(int v) { bytes += static_cast<char>(v & 0xFF); return *this; }
+  SceneProgram& raw(std::initializer_list<int> values) {
+    for (int v : values) u8(v);
+    return *this;
+  }
+  // Lattice points: quarters.
+  SceneProgram& point(int x, int y, int z) { return u8(x).u8(y).u8(z); }
+
+  // op 0: a mesh in scene 0, 1 (children) or 2 (top).
+  SceneProgram& mesh(int scene, const std::vector<std::array<int, 3>>& vertices,
+                     const std::vector<std::array<int, 3>>& triangles, bool view) {
+    u8(0).u8(scene).u8(static_cast<int>(vertices.size()) - 3).u8(static_cast<int>(triangles.size()) - 1).u8(view);
+    for (const auto& v : vertices) point(v[0], v[1], v[2]);
+    for (const auto& t : triangles) raw({t[0], t[1], t[2]});
+    return *this;
+  }
+  // op 2: how 0 translate (3 quarters), 1 vertex to point, 2 scale (index),
+  // 3 wrong size, 4 vertex to NaN, 5 back to rest.
+  SceneProgram& move(int scene, int mesh_index, int how, std::initializer_list<int> operands = {}) {
+    u8(2).u8(scene).u8(mesh_index).u8(how);
+    return raw(operands);
+  }
+  // op 3: child byte (0 child 0, 1 child 1, 7 nested, 15 never committed,
+  // 23 empty), transform bytes, mask selector.
+  SceneProgram& instance(int child, const std::string& transform, int mask = 0) {
+    u8(3).u8(child);
+    bytes += transform;
+    return u8(mask);
+  }
+  SceneProgram& set_transform(int which, const std::string& transform) {
+    u8(4).u8(which);
+    bytes += transform;
+    return *this;
+  }
+  // op 5: target (bit 0 instance; else mesh of scene target >> 1), index,
+  // what (0 disable, 1 enable, 2 remove, 3 mask), mask selector.
+  SceneProgram& toggle(int target, int index, int what, int mask = 0) { return raw({5, target, index, what, mask}); }
+  SceneProgram& commit_child(int child) {
+    u8(6).u8(child);
+    rays(child);
+    if (top_committed) rays(child + 5);
+    return *this;
+  }
+  SceneProgram& commit_top(bool succeeds) {
+    u8(7);
+    if (top_committed) rays(3);
+    if (succeeds) {
+      top_committed = true;
+      rays(4);
+    }
+    return *this;
+  }
+  // Eight rays: aimed at targets from lattice origins, one ending exactly at
+  // its target (tmax 1), a free ray, one from a target, an axis-aligned one.
+  SceneProgram& rays(int salt) {
+    for (int i = 0; i < 5; ++i) u8(0).point(40 - 16 * i, 36 + 3 * salt, -40 + 20 * i).u8(7 * i + salt).u8(i);
+    raw({0 | 2 << 5}).point(0, 0, 60).u8(2 + salt).u8(0);            // tmax 1: the hit at t == tmax
+    raw({1}).point(-60, 1, 2).point(16, 0, 1).u8(1);                   // free
+    raw({3 | 2 << 2}).point(2, 2, 40).u8(2 | 4).u8(0);                 // -z, tmin 1e-4
+    return *this;
+  }
+};
+
+// Transforms in fuzz_scene_build.cpp's layout.
+std::string transform_bytes(std::initializer_list<int> values) {
+  std::string out;
+  for (int v : values) out += static_cast<char>(v & 0xFF);
+  return out;
+}
+std::string identity() { return transform_bytes({0}); }
+std::string translate(int x, int y, int z) { return transform_bytes({1, x, y, z}); }
+// Axis (quarters), angle (256ths of a turn), scale index (fuzz_scene_build's
+// table: 0 1, 1 2, 2 0.5, 4 1e-3, 5 1e3, 8 1e-20, 9 1e20, 12 1e-38, 13 1e38,
+// 14 -1), offset (quarters).
+std::string turn(std::array<int, 3> axis, int angle, int scale, std::array<int, 3> offset) {
+  return transform_bytes({2, axis[0], axis[1], axis[2], angle, scale, offset[0], offset[1], offset[2]});
+}
+std::string stretch(std::array<int, 3> axis, int angle, std::array<int, 3> scales, std::array<int, 3> offset) {
+  return transform_bytes({3, axis[0], axis[1], axis[2], angle, scales[0], scales[1], scales[2], offset[0], offset[1],
+                          offset[2]});
+}
+// A turn with element `element` set to the lattice value `value` (-128 NaN, -127 inf, 0 zero).
+std::string special(int element, int value) {
+  return transform_bytes({5, 4, 1, 2, 30, 0, 8, 0, 0, element, value});
+}
+// A turn made singular: how 0 a zero row, 1 two equal rows, 2 a multiple, 3 all zero (<< 4).
+std::string singular(int how) { return transform_bytes({6, 1, 4, 2, 50, 0, 0, 8, 0, how << 4}); }
+std::string raw_floats(const std::array<float, 12>& m) {
+  std::string out = transform_bytes({4});
+  for (float f : m) {
+    const auto bits = std::bit_cast<std::uint32_t>(f);
+    for (int i = 0; i < 4; ++i) out += static_cast<char>((bits >> (8 * i)) & 0xFF);
+  }
+  return out;
+}
+
+const std::vector<std::array<int, 3>> kTetraVertices = {{0, 0, 0}, {4, 0, 0}, {0, 4, 0}, {0, 0, 4}};
+const std::vector<std::array<int, 3>> kTetraTriangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+// Two unit squares sharing an edge, a sliver and a triangle with an index out of range.
+const std::vector<std::array<int, 3>> kSquaresVertices = {{0, 0, 0}, {4, 0, 0}, {4, 4, 0}, {0, 4, 0}, {8, 0, 0}, {8, 4, 0}};
+const std::vector<std::array<int, 3>> kSquaresTriangles = {{0, 1, 2}, {0, 2, 3}, {1, 4, 5}, {1, 5, 2}, {0, 1, 4}, {0, 1, 0xFE}};
+
+// Both children with meshes (an owned tetrahedron, a view of the squares),
+// committed, instanced three times, plus a mesh of the top scene's own.
+SceneProgram& basic_scene(SceneProgram& p) {
+  p.mesh(0, kTetraVertices, kTetraTriangles, false).mesh(1, kSquaresVertices, kSquaresTriangles, true);
+  p.commit_child(0).commit_child(1);
+  p.instance(0, turn({1, 2, 3}, 40, 0, {8, 0, 0})).instance(1, stretch({0, 1, 0}, 64, {1, 2, 0}, {-8, 4, 2}), 1);
+  p.instance(0, translate(0, -12, 4), 2).mesh(2, kTetraVertices, kTetraTriangles, true);
+  return p.commit_top(true);
+}
+
+// Frames: the children's meshes move (a refit each, then a rebuild when a
+// vertex turns NaN), transforms change, the top commits after the children.
+SceneProgram& animate(SceneProgram& p) {
+  basic_scene(p);
+  p.move(0, 0, 0, {1, 2, 0}).move(1, 0, 2, {1}).commit_child(0).commit_child(1).commit_top(true);
+  p.set_transform(0, turn({1, 2, 3}, 80, 2, {8, 2, 0})).set_transform(2, stretch({1, 0, 0}, 10, {4, 5, 0}, {0, 0, 0}));
+  p.move(2, 0, 1, {1, 2, 2, 2}).commit_top(true);
+  p.move(0, 0, 4, {3}).move(1, 0, 5).commit_child(0).commit_child(1).commit_top(true);
+  return p;
+}
+
+void scene_build_seeds(const fs::path& dir) {
+  auto save = [&](const std::string& name, const SceneProgram& p) { write_bytes(dir / name, p.bytes); };
+  {
+    SceneProgram p(0);  // bvh8, refit or rebuild
+    save("instances_basic", basic_scene(p));
+  }
+  {
+    SceneProgram p(0);
+    save("animate_bvh8", animate(p));
+  }
+  {
+    SceneProgram p(6 | 1 << 3);  // grid (cannot refit), always refit
+    save("animate_grid", animate(p));
+  }
+  {
+    SceneProgram p(5 | 2 << 3 | 32);  // bvh-sbvh, always rebuild, Moller-Trumbore
+    save("animate_sbvh_moller_trumbore", animate(p));
+  }
+  {
+    SceneProgram p(1 | 3 << 3 | 64);  // bvh4 portable kernel, rebuild on any SAH growth
+    save("animate_bvh4_portable", animate(p));
+  }
+  {
+    SceneProgram p(7);  // naive
+    save("animate_naive", animate(p));
+  }
+  {
+    SceneProgram p(0);  // transforms the scene must refuse, and extreme ones it may accept
+    basic_scene(p);
+    p.instance(0, special(5, -128)).instance(1, special(3, -127)).instance(0, singular(0)).instance(1, singular(1));
+    p.instance(0, singular(2)).instance(0, singular(3)).set_transform(0, special(0, -126));
+    p.set_transform(1, raw_floats({1e-30f, 0, 0, 0, 0, 1e30f, 0, 0, 0, 0, 1, 0}));
+    p.instance(0, turn({0, 0, 4}, 20, 12, {4, 4, 4})).instance(1, turn({4, 0, 0}, 20, 13, {0, 0, 0}));
+    p.instance(0, stretch({1, 1, 1}, 33, {8, 9, 0}, {100, -100, 50}));
+    save("extreme_transforms", p.commit_top(true));
+  }
+  {
+    SceneProgram p(0);  // commits that must fail, and leave the last commit answering
+    basic_scene(p);
+    p.instance(7, identity()).commit_top(false).toggle(1, 3, 2);
+    p.instance(15, translate(4, 4, 4)).commit_top(false).toggle(1, 4, 1).commit_top(false).toggle(1, 4, 0);
+    p.instance(23, identity()).commit_top(false).toggle(1, 5, 2).commit_top(true);
+    save("failing_commits", p);
+  }
+  {
+    SceneProgram p(2);  // bvh-sah: an instance of a child never committed, then committed
+    p.mesh(1, kTetraVertices, kTetraTriangles, false).instance(1, identity()).commit_top(false);
+    p.commit_child(1).commit_top(true);
+    save("child_committed_late", p);
+  }
+  {
+    SceneProgram p(0);  // vertex moves to NaN and infinity, an update of the wrong size, masks, disables, removes
+    basic_scene(p);
+    p.move(0, 0, 4, {0}).move(0, 0, 1, {2, -127, 0, 0}).move(0, 0, 3).commit_child(0);
+    p.toggle(1, 0, 3, 1).toggle(1, 1, 0).toggle(0, 0, 3, 2).toggle(4, 0, 2).commit_child(0).commit_top(true);
+    p.toggle(1, 1, 1).toggle(1, 2, 2).toggle(1, 2, 0).commit_top(true);
+    save("moves_masks_removes", p);
+  }
+  {
+    SceneProgram p(0);  // the child refits while the top scene still holds its last commit
+    basic_scene(p);
+    p.move(1, 0, 0, {12, 0, 8}).commit_child(1).commit_top(true);
+    save("child_refits_before_top", p);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -212,6 +412,7 @@ int main(int argc, char** argv) {
       {"fuzz_rays_reader", ray_seeds},         {"fuzz_hits_reader", hit_seeds},
       {"fuzz_mesh_import_obj", obj_seeds},     {"fuzz_mesh_import_ply", ply_seeds},
       {"fuzz_mesh_import_off", off_seeds},     {"fuzz_build_trace", build_trace_seeds},
+      {"fuzz_scene_build", scene_build_seeds},
   };
   try {
     for (const auto& [name, make] : targets) {

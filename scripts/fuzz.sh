@@ -17,7 +17,7 @@ FUZZ_SECONDS=${FUZZ_SECONDS:-60}
 JOBS=${JOBS:-2}
 BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz}
 ALL_TARGETS="fuzz_rays_reader fuzz_hits_reader fuzz_mesh_import_obj fuzz_mesh_import_ply fuzz_mesh_import_off
-             fuzz_build_trace"
+             fuzz_build_trace fuzz_scene_build"
 TARGETS=${FUZZ_TARGETS:-$ALL_TARGETS}
 start=$(date +%s)
 
@@ -54,7 +54,7 @@ built=$(date +%s)
 
 max_len() {
   case "$1" in
-    fuzz_build_trace) echo 8192 ;;
+    fuzz_build_trace | fuzz_scene_build) echo 8192 ;;
     *) echo 4096 ;;
   esac
 }
@@ -95,7 +95,7 @@ for target in $TARGETS; do
   line="$target: ${runs:-?} executions, ${rate:-?} exec/s, ${FUZZ_SECONDS} s, peak RSS ${rss:-?} MB, corpus $seed_count -> $corpus_count"
   if [[ $status -ne 0 ]]; then
     failures=$((failures + 1))
-    finding=$(grep -m1 -E '^==[0-9]+==ERROR|^SUMMARY|runtime error|^fuzz_build_trace:|oracle:|harness:|bad mesh|IoError message' "$log" || true)
+    finding=$(grep -m1 -E '^==[0-9]+==ERROR|^SUMMARY|runtime error|^fuzz_build_trace:|^fuzz_scene_build:|oracle:|harness:|bad mesh|IoError message' "$log" || true)
     crash=$(sed -n 's/.*Test unit written to \(.*\)$/\1/p' "$log" | tail -n 1)
     line="$line: FAILED (exit $status) ${finding:-see $log}; input: ${crash:-none written}"
     tail -n 40 "$log" >&2
