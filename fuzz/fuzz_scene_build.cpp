@@ -39,9 +39,10 @@
 // later update_vertices throws (the harness keeps that mesh where it is, as
 // the scene does), and a commit that fails after an update has emptied the
 // mesh (the harness checks hits on it for plausibility only from then on).
-// 2: a query of the top scene after a child's commit refitted a mesh, before
-// the top scene commits again, sees the refitted mesh through the old box
-// (those queries are not checked).
+// 2: a query of the top scene after a child's commit refitted a mesh it
+// instances, before the top scene commits again, sees the refitted mesh
+// through the old box (those queries are not checked; after any other child
+// commit the top scene must answer bit for bit as before).
 //
 // The input: see decode notes at each read (every byte string is a valid
 // program; bytes past the end read as zero). RTACCEL_FUZZ_SHOW=1 prints the
@@ -727,7 +728,7 @@ struct Harness {
   SceneModel top;
   std::vector<InstanceModel> instances;
   std::optional<TopCommit> top_commit;
-  bool stale = false;                // a child refitted a mesh the top commit instances
+  std::optional<Flat> top_flat;      // of top_commit
   std::uint32_t next_user_id = 1000;
 
   explicit Harness(const SceneOptions& scene_options) : options(scene_options) {
@@ -990,14 +991,24 @@ struct Harness {
     if (show()) std::fprintf(stderr, "geometry %u of %s: %d\n", id, target & 1 ? "top" : "a scene", what);
   }
 
+  // u8 child; the top scene's rays (if it has committed); the child's rays.
+  // The top scene is not committed again, so it must answer exactly as
+  // before (known finding S2 aside: a refit of a mesh it instances).
   void commit_child(ByteReader& in) {
     SceneModel& model = children[in.u8() % 2];
+    const int kind = &model == &children[0] ? 0 : 1;
+    std::vector<Query> top_probes;
+    std::optional<Answers> top_before;
+    if (top_flat) {
+      top_probes = make_queries(in, *top_flat);
+      top_before = trace(*top.scene, top_probes);
+    }
     model.scene->commit();
     model.committed = snapshot(model);
-    const int kind = &model == &children[0] ? 0 : 1;
+    bool refitted_under_top = false;
     if (model.scene->stats().refits > 0 && top_commit)
       for (const InstanceModel& instance : instances)
-        if (instance.child == kind) stale = true;
+        if (instance.child == kind) refitted_under_top = true;
     if (show()) std::fprintf(stderr, "commit child %d: %zu refits, %zu rebuilds, %zu builds\n", kind,
                              model.scene->stats().refits, model.scene->stats().rebuilds, model.scene->stats().builds);
     TopCommit own;
@@ -1005,7 +1016,13 @@ struct Harness {
     const Flat flat = flatten(own, options.build.triangle_test);
     const std::vector<Query> queries = make_queries(in, flat);
     check_against_model(kind == 0 ? "child 0" : "child 1", flat, queries, trace(*model.scene, queries));
-    check_top(in);  // the top scene is not committed again: it still answers as its own last commit
+    if (!top_before) return;
+    if (!refitted_under_top) {
+      if (!same_answers(*top_before, trace(*top.scene, top_probes)))
+        finding("a child's commit without refits changed the answers of the top scene");
+    } else if (strict()) {
+      check_against_model("top (a child refitted since its commit)", *top_flat, top_probes, trace(*top.scene, top_probes));
+    }
   }
 
   TopCommit model_top_commit() const {
@@ -1021,12 +1038,10 @@ struct Harness {
   void commit_top(ByteReader& in) {
     const bool must_fail = top_commit_must_fail();
     // The answers before, on rays made for the last commit's flat mesh.
-    std::optional<Flat> before_flat;
     std::vector<Query> probes;
     std::optional<Answers> before;
-    if (top_commit) {
-      before_flat.emplace(flatten(*top_commit, options.build.triangle_test));
-      probes = make_queries(in, *before_flat);
+    if (top_flat) {
+      probes = make_queries(in, *top_flat);
       before = trace(*top.scene, probes);
     }
     bool threw = false;
@@ -1052,17 +1067,9 @@ struct Harness {
     for (const auto& mesh : top.meshes)
       if (mesh->enabled) mesh->pending = false;
     top_commit = model_top_commit();
-    stale = false;
-    check_top(in);
-  }
-
-  void check_top(ByteReader& in) {
-    if (!top_commit) return;
-    const Flat flat = flatten(*top_commit, options.build.triangle_test);
-    const std::vector<Query> queries = make_queries(in, flat);
-    if (stale && !strict()) return;
-    check_against_model(stale ? "top (a child refitted since its commit)" : "top", flat, queries,
-                        trace(*top.scene, queries));
+    top_flat.emplace(flatten(*top_commit, options.build.triangle_test));
+    const std::vector<Query> queries = make_queries(in, *top_flat);
+    check_against_model("top", *top_flat, queries, trace(*top.scene, queries));
   }
 };
 

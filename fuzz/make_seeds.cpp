@@ -250,9 +250,8 @@ struct SceneProgram {
   SceneProgram& toggle(int target, int index, int what, int mask = 0) { return raw({5, target, index, what, mask}); }
   SceneProgram& commit_child(int child) {
     u8(6).u8(child);
-    rays(child);
     if (top_committed) rays(child + 5);
-    return *this;
+    return rays(child);
   }
   SceneProgram& commit_top(bool succeeds) {
     u8(7);
