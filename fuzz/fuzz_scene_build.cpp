@@ -33,7 +33,7 @@
 // are never robust, so they are checked only for plausibility (the rules
 // above still hold a robust hit elsewhere against them).
 //
-// Two known findings (tests/core/scene_findings_test.cpp) are tolerated
+// Two known findings (tests/core/scene_update_test.cpp) are tolerated
 // unless RTACCEL_FUZZ_SCENE_STRICT=1, so that the fuzzer keeps looking past
 // them. 1: a commit moves an owned mesh's copy away when it refits it, so a
 // later update_vertices throws (the harness keeps that mesh where it is, as

@@ -480,7 +480,7 @@ TEST(ConcurrentScene, TbbBatchesThroughInstancesFromStdThreads) { query_instance
 // rebuilt, instances of D and of the shared scene B whose transforms change,
 // toggled instances, and commits that must fail). C always rebuilds because
 // an owned mesh cannot yet be updated a second time after a refit (see
-// scene_findings_test.cpp). Each frame's answers on C's probe rays are
+// scene_update_test.cpp). Each frame's answers on C's probe rays are
 // recorded, so that a replay with no other thread running can check them.
 SceneOptions always_rebuild_scene() {
   SceneOptions options = one_thread_scene();

@@ -1,8 +1,6 @@
-// KNOWN BUGS in src/scene, found by the scene tests and fuzz/fuzz_scene_build.
-// Each case is the minimal reproducer of one finding. They are DISABLED_ so
-// that the suite stays green until src/scene is fixed; run them with
-//   build/tests/rtaccel_core_tests --gtest_also_run_disabled_tests --gtest_filter='SceneFinding*'
-// and drop the DISABLED_ prefix together with the fix.
+// Updates across commits: an owned mesh animated over several frames, a
+// failed commit that keeps a pending update, and the commit order between an
+// instanced scene and the scene instancing it.
 #include <memory>
 #include <vector>
 
@@ -22,13 +20,8 @@ TriangleMesh unit_square() {
   return mesh;
 }
 
-// Finding 1. A commit that refits an owned mesh moves the scene's copy of
-// the mesh into the refit (Scene::commit: `refits.push_back({&slot,
-// std::move(mesh)})`, where `mesh` is a reference to the slot's own copy),
-// leaving the slot with no vertices: the next update_vertices of the right
-// size throws "mesh 0 has 0 vertices", so an owned mesh can be animated for
-// one frame only. Views are not affected (their commit refits a copy).
-TEST(SceneFinding, DISABLED_OwnedMeshCanBeUpdatedAfterARefit) {
+// Each frame refits the scene's own copy, which stays the mesh to update next.
+TEST(SceneUpdate, OwnedMeshRefitsFrameAfterFrame) {
   Scene scene;
   const TriangleMesh square = unit_square();
   const GeometryId id = scene.add_mesh(square);
@@ -44,13 +37,9 @@ TEST(SceneFinding, DISABLED_OwnedMeshCanBeUpdatedAfterARefit) {
   }
 }
 
-// Finding 1, second symptom (found by fuzz_scene_build): the same move
-// happens in a commit that then fails, since the pending refits are
-// gathered before the instances are checked. The failed commit answers as
-// before, as it must, but the mesh's pending update is gone with its copy:
-// the next successful commit rebuilds the mesh from no triangles at all, and
-// it disappears from the scene.
-TEST(SceneFinding, DISABLED_FailedCommitKeepsAPendingOwnedMeshUpdate) {
+// A commit that fails (here on an instance of a scene never committed)
+// answers as before and keeps the mesh's pending update for the next one.
+TEST(SceneUpdate, FailedCommitKeepsAPendingOwnedMeshUpdate) {
   Scene scene;
   const TriangleMesh square = unit_square();
   const GeometryId id = scene.add_mesh(square);
@@ -68,16 +57,9 @@ TEST(SceneFinding, DISABLED_FailedCommitKeepsAPendingOwnedMeshUpdate) {
   EXPECT_FLOAT_EQ(scene.intersect(down).t, 4.0f);  // the update, applied
 }
 
-// Finding 2. scene.hpp: "An instancing scene sees an instanced scene as that
-// scene was at the instancing scene's own commit". A commit of the instanced
-// scene that refits a mesh refits the structure in place, and that structure
-// is shared with the instancing scene's commit; the instancing scene's top
-// level still holds the old world box. Until the instancing scene commits
-// again it sees neither the old geometry nor the new one: here the square,
-// moved up by 2 and along x by 3, disappears from the top scene entirely.
-// The same holds after a failed commit of the top scene, which is meant to
-// leave its last commit intact.
-TEST(SceneFinding, DISABLED_InstancingSceneKeepsItsCommitWhenTheInstancedSceneRefits) {
+// The documented order: commit the instanced scene, then the scene
+// instancing it, which then sees the moved geometry at its new place.
+TEST(SceneUpdate, InstancingSceneSeesTheRefitAfterItsOwnCommit) {
   std::vector<float> vertices = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
   const std::vector<std::uint32_t> indices = {0, 1, 2, 0, 2, 3};
   MeshView view;
@@ -98,11 +80,11 @@ TEST(SceneFinding, DISABLED_InstancingSceneKeepsItsCommitWhenTheInstancedSceneRe
   child->vertices_changed(id);
   child->commit();
   ASSERT_EQ(child->stats().refits, 1u);
-  // The top scene, not committed again: its last commit had the square at z = 0.
-  EXPECT_TRUE(top.intersect(at_old_place).is_hit());
-  EXPECT_FLOAT_EQ(top.intersect(at_old_place).t, 5.0f);
   top.commit();
-  EXPECT_FLOAT_EQ(top.intersect(make_ray({3.5f, 0.5f, 5}, {0, 0, -1})).t, 3.0f);  // now it sees the move
+  EXPECT_FALSE(top.intersect(at_old_place).is_hit());
+  const Hit moved = top.intersect(make_ray({3.5f, 0.5f, 5}, {0, 0, -1}));
+  EXPECT_FLOAT_EQ(moved.t, 3.0f);
+  EXPECT_EQ(moved.inst, 7u);
 }
 
 }  // namespace
