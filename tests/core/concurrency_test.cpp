@@ -478,9 +478,8 @@ TEST(ConcurrentScene, TbbBatchesThroughInstancesFromStdThreads) { query_instance
 // The editing thread's scenes: D (two views of the thread's own arrays, a
 // sphere and a cube, moving: refitted in place) and C (an owned moving mesh,
 // rebuilt, instances of D and of the shared scene B whose transforms change,
-// toggled instances, and commits that must fail). C always rebuilds because
-// an owned mesh cannot yet be updated a second time after a refit (see
-// scene_update_test.cpp). Each frame's answers on C's probe rays are
+// toggled instances, and commits that must fail); C rebuilds every
+// frame, so that both update paths run beside the queries. Each frame's answers on C's probe rays are
 // recorded, so that a replay with no other thread running can check them.
 SceneOptions always_rebuild_scene() {
   SceneOptions options = one_thread_scene();
