@@ -105,5 +105,28 @@ TEST(SceneFinding, DISABLED_InstancingSceneKeepsItsCommitWhenTheInstancedSceneRe
   EXPECT_FLOAT_EQ(top.intersect(make_ray({3.5f, 0.5f, 5}, {0, 0, -1})).t, 3.0f);  // now it sees the move
 }
 
+// Finding 3 (found by fuzz_scene_build). A mesh whose last valid triangle
+// is gone has an empty world box, which leaves the top level, and with it
+// the committed entries; commit() refreshes a mesh's committed_bounds only
+// from those entries, so the mesh keeps the box of its last commit with
+// triangles, and the next commit that does not move it uses that box again.
+// The scene then reports bounds() of geometry it no longer has, and a scene
+// instancing it commits instead of refusing an empty scene. (No hit is
+// lost: the structure holds no triangles, and a move that makes one valid
+// again rebuilds the mesh and its box.)
+TEST(SceneFinding, DISABLED_MeshWithoutValidTrianglesStaysOutOfTheBounds) {
+  auto scene = std::make_shared<Scene>();
+  const GeometryId id = scene->add_mesh(unit_square());
+  scene->commit();
+  scene->update_vertices(id, std::vector<Vec3f>(4, Vec3f{0.5f, 0.5f, 0.0f}));  // every triangle degenerate
+  scene->commit();
+  EXPECT_TRUE(scene->bounds().is_empty());
+  scene->commit();  // nothing changed
+  EXPECT_TRUE(scene->bounds().is_empty());
+  Scene top;
+  top.add_instance(scene, Transform3x4::identity());
+  EXPECT_THROW(top.commit(), SceneError);  // an empty scene
+}
+
 }  // namespace
 }  // namespace rtaccel
