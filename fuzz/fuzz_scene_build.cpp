@@ -33,7 +33,7 @@
 // are never robust, so they are checked only for plausibility (the rules
 // above still hold a robust hit elsewhere against them).
 //
-// Two known findings (tests/core/scene_findings_test.cpp) are tolerated
+// Three known findings (tests/core/scene_findings_test.cpp) are tolerated
 // unless RTACCEL_FUZZ_SCENE_STRICT=1, so that the fuzzer keeps looking past
 // them. 1: a commit moves an owned mesh's copy away when it refits it, so a
 // later update_vertices throws (the harness keeps that mesh where it is, as
@@ -42,7 +42,10 @@
 // 2: a query of the top scene after a child's commit refitted a mesh it
 // instances, before the top scene commits again, sees the refitted mesh
 // through the old box (those queries are not checked; after any other child
-// commit the top scene must answer bit for bit as before).
+// commit the top scene must answer bit for bit as before). 3: a child whose
+// meshes have lost their last valid triangle gets its old box back at its
+// next commit, so the top scene's commit over it succeeds instead of
+// failing as for an empty scene (it then holds no triangles of it).
 //
 // The input: see decode notes at each read (every byte string is a valid
 // program; bytes past the end read as zero). RTACCEL_FUZZ_SHOW=1 prints the
@@ -765,15 +768,18 @@ struct Harness {
   }
 
   // The commit of the top scene must fail exactly when an enabled instance
-  // names a scene that was never committed, holds instances or is empty.
-  bool top_commit_must_fail() const {
+  // names a scene that was never committed, holds instances or is empty (no
+  // valid triangle in its enabled meshes).
+  enum class Outcome { succeeds, fails, fails_as_empty };
+  Outcome top_commit_outcome() const {
+    Outcome outcome = Outcome::succeeds;
     for (const InstanceModel& instance : instances) {
       if (instance.removed || !instance.enabled) continue;
-      if (instance.child >= 2) return true;
-      const auto& committed = children[instance.child].committed;
-      if (!committed || !has_valid_triangle(*committed)) return true;
+      const auto& committed = instance.child < 2 ? children[instance.child].committed : std::nullopt;
+      if (instance.child >= 2 || !committed) return Outcome::fails;
+      if (!has_valid_triangle(*committed)) outcome = Outcome::fails_as_empty;
     }
-    return false;
+    return outcome;
   }
 
   // u8 scene (% 3: child 0, child 1, top), u8 vertices (3 + % 14), u8
@@ -1036,7 +1042,8 @@ struct Harness {
   }
 
   void commit_top(ByteReader& in) {
-    const bool must_fail = top_commit_must_fail();
+    const Outcome outcome = top_commit_outcome();
+    bool must_fail = outcome != Outcome::succeeds;
     // The answers before, on rays made for the last commit's flat mesh.
     std::vector<Query> probes;
     std::optional<Answers> before;
@@ -1053,6 +1060,9 @@ struct Harness {
       message = error.what();
     }
     if (show()) std::fprintf(stderr, "commit top: %s%s\n", threw ? "failed: " : "ok", message.c_str());
+    // Known finding 3: a child whose meshes lost their last valid triangle
+    // two commits ago passes for not empty.
+    if (outcome == Outcome::fails_as_empty && !threw && !strict()) must_fail = false;
     if (threw != must_fail)
       finding(std::string("the top commit ") + (threw ? "failed (" + message + ")" : "succeeded") + ", the model says " +
               (must_fail ? "it must fail" : "it must succeed"));
