@@ -158,6 +158,7 @@ void Scene::commit() {
   std::vector<PendingRefit> refits;
   std::vector<std::pair<GeometrySlot*, std::shared_ptr<Accelerator>>> built;
   std::vector<std::pair<GeometrySlot*, std::shared_ptr<const UserLevel>>> built_users;
+  std::vector<std::pair<GeometrySlot*, Aabb>> mesh_bounds;
   const bool refit_allowed = state.options.rebuild.mode != RebuildPolicy::Mode::always_rebuild;
 
   for (GeometryId id = 0; id < state.slots.size(); ++id) {
@@ -186,6 +187,7 @@ void Scene::commit() {
           entry.mesh = slot.structure;
           entry.world_bounds = slot.committed_bounds;
         }
+        mesh_bounds.emplace_back(&slot, entry.world_bounds);
         stats.triangles += entry.mesh->stats().triangles;
         ++stats.meshes;
         break;
@@ -282,8 +284,8 @@ void Scene::commit() {
   for (auto& [slot, level] : built_users) slot->user_level = level;
   for (GeometrySlot& slot : state.slots)
     if (slot.enabled) slot.moved = false;
-  for (const Committed::Entry& entry : next->entries)
-    if (entry.kind == EntryKind::mesh) state.slots[entry.geom].committed_bounds = entry.world_bounds;
+  // Every enabled mesh's box, empty ones too (the top level leaves those out).
+  for (const auto& [slot, bounds] : mesh_bounds) slot->committed_bounds = bounds;
 
   for (const Committed::Entry& entry : next->entries) {
     if (entry.kind == EntryKind::mesh) stats.bytes += entry.mesh->stats().total_bytes();

@@ -87,5 +87,22 @@ TEST(SceneUpdate, InstancingSceneSeesTheRefitAfterItsOwnCommit) {
   EXPECT_EQ(moved.inst, 7u);
 }
 
+// A mesh whose every triangle became degenerate leaves the scene's bounds,
+// commit after commit, and an instance of the scene that holds nothing else
+// is refused as an instance of an empty scene.
+TEST(SceneUpdate, MeshWithoutValidTrianglesStaysOutOfTheBounds) {
+  auto scene = std::make_shared<Scene>();
+  const GeometryId id = scene->add_mesh(unit_square());
+  scene->commit();
+  scene->update_vertices(id, std::vector<Vec3f>(4, Vec3f{0.5f, 0.5f, 0.0f}));  // every triangle degenerate
+  scene->commit();
+  EXPECT_TRUE(scene->bounds().is_empty());
+  scene->commit();  // nothing changed
+  EXPECT_TRUE(scene->bounds().is_empty());
+  Scene top;
+  top.add_instance(scene, Transform3x4::identity());
+  EXPECT_THROW(top.commit(), SceneError);  // an empty scene
+}
+
 }  // namespace
 }  // namespace rtaccel
