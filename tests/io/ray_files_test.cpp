@@ -93,6 +93,52 @@ TEST(RayFiles, HitsRoundTripBitwise) {
   EXPECT_EQ(std::memcmp(back.data(), hits.data(), hits.size() * sizeof(Hit)), 0);
 }
 
+// Version 2 (a scene's hits) keeps geom and inst, every bit of every field.
+TEST(RayFiles, SceneHitsRoundTripBitwise) {
+  TempDir dir;
+  const auto file = dir / "scene.hits";
+  std::vector<Hit> hits = awkward_hits();
+  for (std::size_t i = 0; i < hits.size(); ++i) {
+    if (!hits[i].is_hit()) continue;  // a miss keeps kInvalidId in both
+    hits[i].geom = static_cast<std::uint32_t>(i * 40503u);
+    hits[i].inst = i % 5 == 0 ? 0u : static_cast<std::uint32_t>(0xFFFFFFFEu - i);
+  }
+  write_scene_hits(file, hits);
+  EXPECT_EQ(fs::file_size(file), 16u + 24u * hits.size());
+  const std::vector<Hit> back = read_hits(file);
+  ASSERT_EQ(back.size(), hits.size());
+  EXPECT_EQ(std::memcmp(back.data(), hits.data(), hits.size() * sizeof(Hit)), 0);
+}
+
+// The version-2 record as docs/file-formats.md lays it out, byte by byte.
+TEST(RayFiles, SceneHitsWriterProducesTheSpecifiedBytes) {
+  TempDir dir;
+  Hit hit{2.0f, 0x01020304u, 0.125f, 0.75f, 0x0a0b0c0du, 7u};
+  write_scene_hits(dir / "scene.hits", std::vector<Hit>{hit, Hit{}});
+  std::string expected = header("HITS", 2, 2);
+  put_f32(expected, 2.0f);
+  put_u32(expected, 0x01020304u);
+  put_f32(expected, 0.125f);
+  put_f32(expected, 0.75f);
+  put_u32(expected, 0x0a0b0c0du);
+  put_u32(expected, 7u);
+  put_f32(expected, kInf);  // a miss: prim, geom and inst all 0xFFFFFFFF
+  put_u32(expected, 0xFFFFFFFFu);
+  put_f32(expected, 0.0f);
+  put_f32(expected, 0.0f);
+  put_u32(expected, 0xFFFFFFFFu);
+  put_u32(expected, 0xFFFFFFFFu);
+  EXPECT_EQ(read_bytes(dir / "scene.hits"), expected);
+
+  // A version-1 file of the same hits reads back with geom and inst unknown.
+  write_hits(dir / "mesh.hits", std::vector<Hit>{hit});
+  const std::vector<Hit> v1 = read_hits(dir / "mesh.hits");
+  ASSERT_EQ(v1.size(), 1u);
+  EXPECT_EQ(v1[0].prim, hit.prim);
+  EXPECT_EQ(v1[0].geom, kInvalidId);
+  EXPECT_EQ(v1[0].inst, kInvalidId);
+}
+
 TEST(RayFiles, ZeroCountFilesRoundTrip) {
   TempDir dir;
   write_rays(dir / "none.rays", {});
