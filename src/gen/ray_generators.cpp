@@ -1,11 +1,13 @@
 // Ray sets: primary, diffuse, shadow and random (see ray_generators.hpp).
 //
-// All four are functions of the mesh's bounding box, the accelerator's hits
-// and the seed; random numbers come from the portable source in random.hpp,
-// so a seed gives the same rays everywhere (given the same primary hits).
+// All four are functions of the target's box (a mesh's bounding box or a
+// scene's world box), its primary hits and the seed; random numbers come
+// from the portable source in random.hpp, so a seed gives the same rays
+// everywhere (given the same primary hits).
 #include "rtaccel/gen/ray_generators.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -19,8 +21,8 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-// The box the rays are placed around: the mesh's bounds, or the unit cube
-// when the mesh has no valid triangle (or its box is too large for floats),
+// The box the rays are placed around: the target's bounds, or the unit cube
+// when it is empty (a mesh with no valid triangle) or too large for floats,
 // so that no ray is ever built from an infinite or NaN coordinate.
 struct SceneFrame {
   Aabb box;
@@ -28,9 +30,9 @@ struct SceneFrame {
   float diagonal = 1.0f;
 };
 
-SceneFrame scene_frame(const TriangleMesh& mesh) {
+SceneFrame scene_frame(const Aabb& bounds) {
   SceneFrame frame;
-  frame.box = mesh.bounds();
+  frame.box = bounds;
   float diagonal = frame.box.is_empty() ? 0.0f : length(frame.box.extent());
   if (!(diagonal > 0.0f) || !std::isfinite(diagonal) || !is_finite(frame.box.center())) {
     frame.box = Aabb{Vec3f(0.0f), Vec3f(1.0f)};
@@ -112,12 +114,10 @@ struct SurfacePoint {
 };
 
 // False for a miss, or for a hit that does not name a usable triangle.
-bool surface_point(const TriangleMesh& mesh, const Ray& ray, const Hit& hit, SurfacePoint& out) {
-  if (!hit.is_hit() || hit.prim >= mesh.triangle_count() || !std::isfinite(hit.t)) return false;
-  const auto& tri = mesh.indices[hit.prim];
-  const std::size_t vertex_count = mesh.positions.size();
-  if (tri[0] >= vertex_count || tri[1] >= vertex_count || tri[2] >= vertex_count) return false;
-  const Vec3f a = mesh.positions[tri[0]], b = mesh.positions[tri[1]], c = mesh.positions[tri[2]];
+bool surface_point(const TraceTarget& target, const Ray& ray, const Hit& hit, SurfacePoint& out) {
+  std::array<Vec3f, 3> corners;
+  if (!hit.is_hit() || !std::isfinite(hit.t) || !target.triangle(hit, corners)) return false;
+  const Vec3f a = corners[0], b = corners[1], c = corners[2];
   Vec3f n = cross(b - a, c - a);
   const float n_length = length(n);
   if (!(n_length > 0.0f) || !std::isfinite(n_length)) return false;
@@ -204,10 +204,33 @@ const char* to_string(RayKind kind) {
   return "unknown";
 }
 
+bool mesh_triangle(const TriangleMesh& mesh, const Hit& hit, std::array<Vec3f, 3>& corners) {
+  if (!hit.is_hit() || hit.prim >= mesh.triangle_count()) return false;
+  const auto& tri = mesh.indices[hit.prim];
+  const std::size_t vertex_count = mesh.positions.size();
+  if (tri[0] >= vertex_count || tri[1] >= vertex_count || tri[2] >= vertex_count) return false;
+  corners = {mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]};
+  return true;
+}
+
+TraceTarget mesh_target(const TriangleMesh& mesh, const Accelerator& accel) {
+  TraceTarget target;
+  target.bounds = mesh.bounds();
+  target.intersect = [&accel](std::span<const Ray> rays, std::span<Hit> hits) { accel.intersect(rays, hits); };
+  target.triangle = [&mesh](const Hit& hit, std::array<Vec3f, 3>& corners) {
+    return mesh_triangle(mesh, hit, corners);
+  };
+  return target;
+}
+
 std::vector<Ray> generate_rays(RayKind kind, const TriangleMesh& mesh, const Accelerator& accel,
                                const RayOptions& options) {
+  return generate_rays(kind, mesh_target(mesh, accel), options);
+}
+
+std::vector<Ray> generate_rays(RayKind kind, const TraceTarget& target, const RayOptions& options) {
   if (options.width == 0 || options.height == 0) return {};
-  const SceneFrame frame = scene_frame(mesh);
+  const SceneFrame frame = scene_frame(target.bounds);
   const std::size_t count = std::size_t(options.width) * options.height;
 
   if (kind == RayKind::random) {
@@ -222,14 +245,14 @@ std::vector<Ray> generate_rays(RayKind kind, const TriangleMesh& mesh, const Acc
   if (kind == RayKind::primary) return rays;
 
   std::vector<Hit> hits(rays.size());
-  accel.intersect(rays, hits);
+  target.intersect(rays, hits);
 
   const float offset = surface_offset(frame);
   const Vec3f light = frame.centre + normalize(kLightDirection) * (kLightDistance * frame.diagonal);
   Random random(options.seed, kind == RayKind::diffuse ? kDiffuseStream : kShadowStream);
   for (std::size_t i = 0; i < rays.size(); ++i) {
     SurfacePoint surface;
-    const bool hit = surface_point(mesh, rays[i], hits[i], surface);
+    const bool hit = surface_point(target, rays[i], hits[i], surface);
     if (kind == RayKind::diffuse) {
       if (hit) {
         Ray ray;

@@ -151,6 +151,14 @@ Image heatmap_image(std::span<const RayCost> costs, unsigned width, unsigned hei
 
 Image shaded_image(const TriangleMesh& mesh, std::span<const Ray> rays, std::span<const Hit> hits, unsigned width,
                    unsigned height) {
+  const gen::HitTriangle triangle = [&mesh](const Hit& hit, std::array<Vec3f, 3>& corners) {
+    return gen::mesh_triangle(mesh, hit, corners);
+  };
+  return shaded_image(triangle, rays, hits, width, height);
+}
+
+Image shaded_image(const gen::HitTriangle& triangle, std::span<const Ray> rays, std::span<const Hit> hits,
+                   unsigned width, unsigned height) {
   check_sizes(rays.size(), width, height, "shaded_image");
   check_sizes(hits.size(), width, height, "shaded_image");
   const Vec3f key = normalize(Vec3f(-0.5f, 1.0f, 0.3f));
@@ -163,11 +171,9 @@ Image shaded_image(const TriangleMesh& mesh, std::span<const Ray> rays, std::spa
       const std::size_t i = std::size_t(row) * width + col;
       const Hit& hit = hits[i];
       image.at(col, row) = background;
-      if (!hit.is_hit() || hit.prim >= mesh.triangle_count()) continue;
-      const auto& tri = mesh.indices[hit.prim];
-      const std::size_t vertices = mesh.positions.size();
-      if (tri[0] >= vertices || tri[1] >= vertices || tri[2] >= vertices) continue;
-      const Vec3f a = mesh.positions[tri[0]], b = mesh.positions[tri[1]], c = mesh.positions[tri[2]];
+      std::array<Vec3f, 3> corners;
+      if (!hit.is_hit() || !triangle(hit, corners)) continue;
+      const Vec3f a = corners[0], b = corners[1], c = corners[2];
       Vec3f n = cross(b - a, c - a);
       const float n_length = length(n);
       if (!(n_length > 0.0f) || !std::isfinite(n_length)) continue;
@@ -222,24 +228,39 @@ const char* to_string(RenderMode mode) {
   return "unknown";
 }
 
-Image render_mesh(const TriangleMesh& mesh, const Accelerator& accel, RenderMode mode, unsigned width,
-                  unsigned height) {
+namespace {
+
+std::vector<Ray> primary_rays(const gen::TraceTarget& target, unsigned width, unsigned height) {
   gen::RayOptions options;
   options.width = width;
   options.height = height;
-  const std::vector<Ray> rays = gen::generate_rays(gen::RayKind::primary, mesh, accel, options);
+  return gen::generate_rays(gen::RayKind::primary, target, options);
+}
+
+}  // namespace
+
+Image render_mesh(const TriangleMesh& mesh, const Accelerator& accel, RenderMode mode, unsigned width,
+                  unsigned height) {
+  const gen::TraceTarget target = gen::mesh_target(mesh, accel);
+  if (mode != RenderMode::heatmap) return render_target(target, mode, width, height);
+  const std::vector<Ray> rays = primary_rays(target, width, height);
   std::vector<Hit> hits(rays.size());
-  if (mode == RenderMode::heatmap) {
-    std::vector<RayCost> costs(rays.size());
-    accel.intersect_counting(rays, hits, costs);
-    HeatmapOptions heat;
-    heat.scale_max = cost_percentile(costs, 0.99);
-    heat.title = accel.stats().accel;
-    return heatmap_image(costs, width, height, heat);
-  }
-  accel.intersect(rays, hits);
+  std::vector<RayCost> costs(rays.size());
+  accel.intersect_counting(rays, hits, costs);
+  HeatmapOptions heat;
+  heat.scale_max = cost_percentile(costs, 0.99);
+  heat.title = accel.stats().accel;
+  return heatmap_image(costs, width, height, heat);
+}
+
+Image render_target(const gen::TraceTarget& target, RenderMode mode, unsigned width, unsigned height) {
+  if (mode == RenderMode::heatmap)
+    throw std::invalid_argument("heatmap: only a single mesh's structure counts its traversal cost (render_mesh)");
+  const std::vector<Ray> rays = primary_rays(target, width, height);
+  std::vector<Hit> hits(rays.size());
+  target.intersect(rays, hits);
   if (mode == RenderMode::depth) return depth_image(hits, width, height);
-  return shaded_image(mesh, rays, hits, width, height);
+  return shaded_image(target.triangle, rays, hits, width, height);
 }
 
 }  // namespace rtaccel::render

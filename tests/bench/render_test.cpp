@@ -5,10 +5,12 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -260,6 +262,44 @@ TEST(Render, ModesOnTheSphere) {
 
   EXPECT_EQ(render::parse_render_mode("depth"), render::RenderMode::depth);
   EXPECT_THROW(render::parse_render_mode("wireframe"), std::invalid_argument);
+}
+
+// render_target on the sphere scaled by 2 (as a TraceTarget traced by the
+// sphere's structure) draws exactly the sphere's pictures: the camera
+// scales with the box, normals and relative depths do not change, and a
+// scale by 2 is exact in floats.
+TEST(Render, TargetPicturesMatchTheMeshs) {
+  const rtaccel::TriangleMesh mesh = rtaccel::gen::displaced_sphere(12);
+  rtaccel::BuildOptions options;
+  options.accel = "bvh-sah";
+  const auto accel = rtaccel::make_accelerator(mesh, options);
+  rtaccel::gen::TraceTarget doubled;
+  doubled.bounds = {mesh.bounds().min * 2.0f, mesh.bounds().max * 2.0f};
+  doubled.intersect = [&](std::span<const rtaccel::Ray> rays, std::span<rtaccel::Hit> hits) {
+    std::vector<rtaccel::Ray> halved(rays.begin(), rays.end());
+    for (rtaccel::Ray& ray : halved) {
+      ray.org = ray.org * 0.5f;
+      ray.dir = ray.dir * 0.5f;
+    }
+    accel->intersect(halved, hits);
+  };
+  doubled.triangle = [&](const rtaccel::Hit& hit, std::array<rtaccel::Vec3f, 3>& corners) {
+    if (!rtaccel::gen::mesh_triangle(mesh, hit, corners)) return false;
+    for (rtaccel::Vec3f& corner : corners) corner = corner * 2.0f;
+    return true;
+  };
+  const unsigned w = 40, h = 32;
+  for (const render::RenderMode mode : {render::RenderMode::shaded, render::RenderMode::depth}) {
+    const Image expected = render::render_mesh(mesh, *accel, mode, w, h);
+    const Image actual = render::render_target(doubled, mode, w, h);
+    ASSERT_EQ(actual.width(), w);
+    ASSERT_EQ(actual.height(), h);
+    for (unsigned row = 0; row < h; ++row)
+      for (unsigned col = 0; col < w; ++col)
+        ASSERT_EQ(actual.at(col, row), expected.at(col, row)) << render::to_string(mode) << " " << col << "," << row;
+  }
+  // Heat maps count an Accelerator's traversal steps; a target has none.
+  EXPECT_THROW(render::render_target(doubled, render::RenderMode::heatmap, w, h), std::invalid_argument);
 }
 
 }  // namespace

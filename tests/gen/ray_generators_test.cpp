@@ -2,10 +2,12 @@
 // naive structure (an independent answer) finding the primary hits.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <span>
 #include <stdexcept>
 #include <vector>
 
@@ -326,6 +328,43 @@ TEST(RayGeneratorsSmall, DeterministicPerSeed) {
   EXPECT_FALSE(same_rays(rays(RayKind::diffuse, 3), rays(RayKind::diffuse, 4)));
   EXPECT_FALSE(same_rays(rays(RayKind::shadow, 3), rays(RayKind::shadow, 4)));
   EXPECT_FALSE(same_rays(rays(RayKind::random, 3), rays(RayKind::random, 4)));
+}
+
+// A TraceTarget that is the mesh scaled by 2 about the origin, traced by the
+// mesh's own structure (rays scaled by 1/2, which keeps t): every ray set
+// must be the mesh's, origins and tmax doubled, directions the same.
+// Scaling by a power of two is exact in floats, so the rays must agree
+// bit for bit, which holds only if the generator takes its box, its hits
+// and its surface points from the target.
+TEST(RayGeneratorsTarget, TargetScaledByTwoGivesTheMeshRaysScaledByTwo) {
+  const TriangleMesh mesh = uniform_triangles(3000, 4);
+  const auto accel = naive(mesh);
+  TraceTarget doubled;
+  doubled.bounds = {mesh.bounds().min * 2.0f, mesh.bounds().max * 2.0f};
+  doubled.intersect = [&](std::span<const Ray> rays, std::span<Hit> hits) {
+    std::vector<Ray> halved(rays.begin(), rays.end());
+    for (Ray& ray : halved) {
+      ray.org = ray.org * 0.5f;
+      ray.dir = ray.dir * 0.5f;
+    }
+    accel->intersect(halved, hits);
+  };
+  doubled.triangle = [&](const Hit& hit, std::array<Vec3f, 3>& corners) {
+    if (!mesh_triangle(mesh, hit, corners)) return false;
+    for (Vec3f& corner : corners) corner = corner * 2.0f;
+    return true;
+  };
+  for (RayKind kind : kAllKinds) {
+    const std::vector<Ray> expected = generate_rays(kind, mesh, *accel, options(40, 30, 7));
+    const std::vector<Ray> actual = generate_rays(kind, doubled, options(40, 30, 7));
+    ASSERT_EQ(actual.size(), expected.size());
+    for (std::size_t i = 0; i < actual.size(); ++i) {
+      ASSERT_EQ(actual[i].org, expected[i].org * 2.0f) << to_string(kind) << " ray " << i;
+      ASSERT_EQ(actual[i].dir, expected[i].dir) << to_string(kind) << " ray " << i;
+      ASSERT_EQ(actual[i].tmin, expected[i].tmin) << to_string(kind) << " ray " << i;
+      ASSERT_EQ(actual[i].tmax, expected[i].tmax * 2.0f) << to_string(kind) << " ray " << i;
+    }
+  }
 }
 
 TEST(RayGeneratorsEdgeCases, EmptyMeshGivesFiniteRaysAroundTheUnitCube) {

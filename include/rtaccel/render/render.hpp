@@ -1,5 +1,6 @@
-// Pictures of a mesh as an accelerator sees it, from the primary rays of
-// rtaccel::gen::generate_rays (one ray per pixel, row 0 at the top):
+// Pictures of a mesh as an accelerator sees it, or of a scene, from the
+// primary rays of rtaccel::gen::generate_rays (one ray per pixel, row 0 at
+// the top):
 //   shaded  - simple diffuse shading of the geometric normal,
 //   depth   - hit distance, near bright and far dark, misses black,
 //   heatmap - traversal cost per pixel (boxes or cells visited plus
@@ -11,6 +12,7 @@
 #include <string>
 
 #include "rtaccel/accelerator.hpp"
+#include "rtaccel/gen/ray_generators.hpp"
 #include "rtaccel/render/image.hpp"
 
 namespace rtaccel::render {
@@ -59,6 +61,9 @@ Image heatmap_image(std::span<const RayCost> costs, unsigned width, unsigned hei
 // dark gradient background for misses. rays and hits have width*height entries.
 Image shaded_image(const TriangleMesh& mesh, std::span<const Ray> rays, std::span<const Hit> hits, unsigned width,
                    unsigned height);
+// The same for any geometry: `triangle` gives the world-space triangle of a hit.
+Image shaded_image(const gen::HitTriangle& triangle, std::span<const Ray> rays, std::span<const Hit> hits,
+                   unsigned width, unsigned height);
 
 // Hit distance between the nearest and the farthest hit, as grey levels.
 Image depth_image(std::span<const Hit> hits, unsigned width, unsigned height);
@@ -74,5 +79,12 @@ const char* to_string(RenderMode mode);
 // percentile of its own costs, titled with the accelerator's name.
 Image render_mesh(const TriangleMesh& mesh, const Accelerator& accel, RenderMode mode, unsigned width,
                   unsigned height);
+
+// The shaded or depth picture of any target (a scene: io::BuiltScene's
+// trace_target()), from the primary rays of generate_rays(primary, target).
+// render_mesh(mesh, accel, ...) draws those two modes through this. Throws
+// std::invalid_argument for heatmap: traversal costs are counted by an
+// Accelerator only.
+Image render_target(const gen::TraceTarget& target, RenderMode mode, unsigned width, unsigned height);
 
 }  // namespace rtaccel::render
