@@ -14,6 +14,8 @@ add_library(rtaccel_io
   text_scan.cpp
   file_access.cpp
   ray_files.cpp
+  scene_file.cpp
+  scene_import.cpp
 )
 add_library(rtaccel::io ALIAS rtaccel_io)
 set_target_properties(rtaccel_io PROPERTIES EXPORT_NAME io)

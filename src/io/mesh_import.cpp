@@ -19,7 +19,8 @@
 //   4. concatenates the meshes in Assimp's order, fan-triangulating each
 //      polygon (v0,v1,v2), (v0,v2,v3), ... and checking every index itself.
 //
-// write_obj is in obj_writer.cpp.
+// Steps 1 to 3 are read_assimp_scene, which import_scene (scene_import.cpp)
+// shares; write_obj is in obj_writer.cpp.
 #include "rtaccel/io/mesh_import.hpp"
 
 #include <assimp/DefaultIOSystem.h>
@@ -37,6 +38,7 @@
 #include <string_view>
 #include <system_error>
 
+#include "detail/assimp_reader.hpp"
 #include "detail/file_access.hpp"
 #include "detail/format_guards.hpp"
 #include "detail/text_scan.hpp"
@@ -141,18 +143,51 @@ void check_scene_structure(const fs::path& file, const aiScene& scene) {
   }
 }
 
+}  // namespace
+
+namespace detail {
+
+std::uint64_t count_triangles(const fs::path& file, const aiMesh& mesh, unsigned index) {
+  std::uint64_t triangles = 0;
+  for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+    const aiFace& face = mesh.mFaces[f];
+    if (face.mNumIndices >= 3 && face.mIndices == nullptr)
+      throw IoError(file, "face " + to_string(f) + " of mesh " + to_string(index) + " has no index array");
+    if (face.mNumIndices >= 3) triangles += face.mNumIndices - 2;
+  }
+  return triangles;
+}
+
+void append_mesh(const fs::path& file, const aiMesh& mesh, unsigned index, TriangleMesh& out) {
+  const auto base = static_cast<std::uint32_t>(out.positions.size());
+  for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
+    const aiVector3D& p = mesh.mVertices[v];
+    out.positions.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z));
+  }
+  for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+    const aiFace& face = mesh.mFaces[f];
+    if (face.mNumIndices < 3) continue;  // points and lines have no area
+    for (unsigned k = 0; k < face.mNumIndices; ++k)
+      if (face.mIndices[k] >= mesh.mNumVertices)
+        throw IoError(file, "face " + to_string(f) + " of mesh " + to_string(index) + " has vertex index " +
+                                to_string(face.mIndices[k]) + " but the mesh has " + to_string(mesh.mNumVertices) +
+                                " vertices");
+    const std::uint32_t v0 = base + face.mIndices[0];
+    for (unsigned k = 1; k + 1 < face.mNumIndices; ++k)
+      out.indices.push_back({v0, base + face.mIndices[k], base + face.mIndices[k + 1]});
+  }
+}
+
+}  // namespace detail
+
+namespace {
+
 TriangleMesh convert_scene(const fs::path& file, const aiScene& scene) {
   // Count first, so the limits are checked before anything is allocated.
   std::uint64_t vertex_total = 0, triangle_total = 0;
   for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
-    const aiMesh& mesh = *scene.mMeshes[m];
-    vertex_total += mesh.mNumVertices;
-    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
-      const aiFace& face = mesh.mFaces[f];
-      if (face.mNumIndices >= 3 && face.mIndices == nullptr)
-        throw IoError(file, "face " + to_string(f) + " of mesh " + to_string(m) + " has no index array");
-      if (face.mNumIndices >= 3) triangle_total += face.mNumIndices - 2;
-    }
+    vertex_total += scene.mMeshes[m]->mNumVertices;
+    triangle_total += detail::count_triangles(file, *scene.mMeshes[m], m);
   }
   // Vertex indices are uint32; triangle indices must stay below kInvalidPrim.
   if (vertex_total > std::uint64_t{0xFFFFFFFF} + 1)
@@ -163,35 +198,24 @@ TriangleMesh convert_scene(const fs::path& file, const aiScene& scene) {
   TriangleMesh out;
   out.positions.reserve(static_cast<std::size_t>(vertex_total));
   out.indices.reserve(static_cast<std::size_t>(triangle_total));
-  for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
-    const aiMesh& mesh = *scene.mMeshes[m];
-    const auto base = static_cast<std::uint32_t>(out.positions.size());
-    for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
-      const aiVector3D& p = mesh.mVertices[v];
-      out.positions.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z));
-    }
-    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
-      const aiFace& face = mesh.mFaces[f];
-      if (face.mNumIndices < 3) continue;  // points and lines have no area
-      for (unsigned k = 0; k < face.mNumIndices; ++k)
-        if (face.mIndices[k] >= mesh.mNumVertices)
-          throw IoError(file, "face " + to_string(f) + " of mesh " + to_string(m) + " has vertex index " +
-                                  to_string(face.mIndices[k]) + " but the mesh has " + to_string(mesh.mNumVertices) +
-                                  " vertices");
-      const std::uint32_t v0 = base + face.mIndices[0];
-      for (unsigned k = 1; k + 1 < face.mNumIndices; ++k)
-        out.indices.push_back({v0, base + face.mIndices[k], base + face.mIndices[k + 1]});
-    }
-  }
+  for (unsigned m = 0; m < scene.mNumMeshes; ++m) detail::append_mesh(file, *scene.mMeshes[m], m, out);
   return out;
 }
 
 }  // namespace
 
 TriangleMesh import_mesh(const std::filesystem::path& file) {
+  const detail::AssimpScene imported = detail::read_assimp_scene(file);
+  if (imported.scene == nullptr) return TriangleMesh{};
+  return convert_scene(file, *imported.scene);
+}
+
+detail::AssimpScene detail::read_assimp_scene(const std::filesystem::path& file) {
   const std::uint64_t size = check_input_file(file);
 
-  Assimp::Importer importer;
+  AssimpScene result;
+  result.importer = std::make_unique<Assimp::Importer>();
+  Assimp::Importer& importer = *result.importer;
   const std::string extension = lowercase(file.extension().string());
   if (extension.size() < 2)
     throw IoError(file, "no file extension: the mesh format is chosen by extension (.obj, .ply, .off, .stl, .gltf, "
@@ -234,7 +258,7 @@ TriangleMesh import_mesh(const std::filesystem::path& file) {
     if (scene == nullptr)
       throw IoError(file, "Assimp cannot read it: " + assimp_error(file, importer.GetErrorString(), hint));
     if (scene->mNumMeshes == 0) {
-      if (ext == "obj" && is_empty_obj(file, size)) return TriangleMesh{};
+      if (ext == "obj" && is_empty_obj(file, size)) return result;
       throw IoError(file, "Assimp found no meshes in it");
     }
     check_scene_structure(file, *scene);
@@ -243,7 +267,7 @@ TriangleMesh import_mesh(const std::filesystem::path& file) {
     // validate or triangulate. (Assimp's validation rejects face-less meshes.)
     bool any_faces = false;
     for (unsigned m = 0; m < scene->mNumMeshes; ++m) any_faces = any_faces || scene->mMeshes[m]->mNumFaces > 0;
-    if (!any_faces) return TriangleMesh{};
+    if (!any_faces) return result;
 
     scene = importer.ApplyPostProcessing(aiProcess_ValidateDataStructure);
     if (scene == nullptr)
@@ -257,7 +281,8 @@ TriangleMesh import_mesh(const std::filesystem::path& file) {
   } catch (...) {
     throw IoError(file, "Assimp failed with an unknown exception");
   }
-  return convert_scene(file, *scene);
+  result.scene = scene;
+  return result;
 }
 
 }  // namespace rtaccel::io
