@@ -21,6 +21,9 @@ set(cli_cases
   error_bad_threads
   error_bad_build_options
   error_unwritable_output
+  scene_trace
+  scene_info_render
+  error_scene_file
 )
 foreach(case IN LISTS cli_cases)
   add_test(NAME cli.${case}

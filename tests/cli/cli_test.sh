@@ -275,6 +275,82 @@ case_error_unwritable_output() {
   expect_error 1 no-such-dir/x.hits trace --mesh "$MESH" --rays r.rays --out no-such-dir/x.hits
 }
 
+# A JSON scene of two placed copies of one soup; mesh 0 has no instance, so
+# geom (the file's mesh index, 1) differs from the bottom level's geometry id
+# (0), and the ids are not the instances' indices.
+write_scene_json() {
+  cat >scene.json <<'EOF'
+{"meshes": [{"spec": "clustered:50"}, {"spec": "uniform:1500:7"}],
+ "instances": [
+   {"mesh": 1, "id": 3},
+   {"mesh": 1, "id": 11, "transform": [0,0,1,1.25, 0,1,0,0.125, -1,0,0,1], "mask": 4294967295}]}
+EOF
+}
+
+case_scene_trace() {
+  write_scene_json
+  for kind in primary diffuse shadow; do
+    ok rays "$kind" --scene scene.json --out "$kind.rays" --width 64 --height 48 --seed 5
+    grep -q '3000 triangles in 2 instances' out.txt || fail "rays summary does not describe the scene"
+  done
+
+  ok trace --scene scene.json --rays primary.rays --out primary.hits --repeat 1
+  "$CHECK" trace-json out.txt 3072 closest 1 || fail "trace --scene JSON line"
+  grep -q '"scene":"scene.json"' out.txt || fail "trace --scene JSON does not name the scene"
+  grep -q '"instances":2,"triangles":1500,"instanced_triangles":3000' out.txt ||
+    fail "trace --scene JSON does not count instances and triangles"
+  "$CHECK" scene-hits scene.json primary.rays primary.hits closest || fail "primary hits disagree with naive"
+  ok trace --scene scene.json --rays diffuse.rays --out diffuse.hits --repeat 1 --accel bvh-sah
+  "$CHECK" scene-hits scene.json diffuse.rays diffuse.hits closest || fail "diffuse hits disagree with naive"
+  ok trace --scene scene.json --rays shadow.rays --occluded --out shadow.hits --repeat 1
+  "$CHECK" trace-json out.txt 3072 any 1 || fail "trace --scene --occluded JSON line"
+  "$CHECK" scene-hits scene.json shadow.rays shadow.hits any || fail "occlusion disagrees with naive"
+
+  # The same rays on a mesh: still version 1.
+  ok trace --mesh uniform:1500:7 --rays primary.rays --out mesh.hits --repeat 1
+  "$CHECK" hits-version mesh.hits 1 || fail "trace --mesh no longer writes version 1"
+  [ "$(file_size mesh.hits)" -eq $((16 + 3072 * 16)) ] || fail "mesh.hits has the wrong size"
+}
+
+case_scene_info_render() {
+  write_scene_json
+  ok info --scene scene.json
+  grep -q 'instances  *2$' out.txt || fail "info --scene lacks the instance count"
+  grep -q 'instanced triangles  *3000$' out.txt || fail "info --scene lacks the instanced triangles"
+  ok info --scene scene.json --json
+  grep -q '"meshes_in_file":2,"instances_in_file":2' out.txt || fail "info --scene --json file counts"
+  grep -q '"meshes":1,"instances":2,"triangles":1500,"instanced_triangles":3000' out.txt ||
+    fail "info --scene --json stats"
+  ok render --scene scene.json --out shaded.png --width 64 --height 48
+  [ -s shaded.png ] || fail "render --scene wrote no PNG"
+  grep -q '2 instances of 1 meshes' out.txt || fail "render --scene summary"
+  ok render --scene scene.json --mode depth --out depth.png --width 32 --height 32
+  expect_error 2 heatmap render --scene scene.json --mode heatmap --out heat.png
+  [ -e heat.png ] && fail "a heat map was written for a scene"
+  return 0
+}
+
+case_error_scene_file() {
+  write_scene_json
+  make_rays primary r.rays
+  expect_error 2 --mesh trace --rays r.rays
+  expect_error 2 --scene trace --mesh "$MESH" --scene scene.json --rays r.rays
+  expect_error 2 --scene info "$MESH" --scene scene.json
+  expect_error 1 no-such.json trace --scene no-such.json --rays r.rays
+  printf '{"meshes": [{"spec": "uniform:10"}], "instances": [{"mesh": 1}]}' >bad_index.json
+  expect_error 1 'bad_index.json: instances[0].mesh: 1 is out of range' trace --scene bad_index.json --rays r.rays
+  printf '{"meshes": [{"spec": "uniform:10"}], "instances": [{"mesh": 0, "transform": [1,0,0,0, 0,1,0,0, 0,0,0,0]}]}' \
+    >singular.json
+  expect_error 1 'singular.json: instances[0].transform: is singular' info --scene singular.json
+  printf '{"meshes": [{"file": "missing.ply"}], "instances": []}' >missing_mesh.json
+  expect_error 1 'missing_mesh.json: meshes[0].file: missing.ply' render --scene missing_mesh.json --out x.png
+  printf '{"meshes": [], "instances": [], "extra": 1}' >unknown_key.json
+  expect_error 1 'unknown key "extra"' rays primary --scene unknown_key.json --out x.rays
+  expect_error 2 --leaf-size trace --scene scene.json --rays r.rays --leaf-size 0
+  if [ -e x.png ] || [ -e x.rays ]; then fail "a file was written for a bad scene"; fi
+  return 0
+}
+
 if ! declare -F "case_$CASE" >/dev/null; then
   echo "unknown case $CASE" >&2
   exit 2

@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include "rtaccel/accelerator.hpp"
+#include "rtaccel/io/scene_file.hpp"
 
 namespace rtaccel::cli {
 
@@ -60,6 +61,15 @@ void add_build_options(CLI::App& app, BuildOptions& options, bool with_accel = t
 // option by its field (e.g. "max_leaf_size must be ...") prefixed with the
 // command-line flag that sets it ("--leaf-size: max_leaf_size must be ...").
 std::unique_ptr<Accelerator> build_accelerator(const TriangleMesh& mesh, const BuildOptions& options);
+
+// io::build_scene with `options` for every structure, its InvalidOptions
+// named by flag as build_accelerator does.
+io::BuiltScene build_scene(io::SceneDescription description, const BuildOptions& options);
+
+// --scene FILE, which excludes `mesh` (--mesh, or info's positional M).
+CLI::Option* add_scene_option(CLI::App& app, std::string& scene, CLI::Option* mesh);
+// A UsageError "<mesh_name> or --scene is required" when both are empty.
+void require_mesh_or_scene(const std::string& mesh, const std::string& scene, const std::string& mesh_name);
 
 // The number of threads `--threads 0` stands for.
 unsigned resolved_threads(unsigned requested);

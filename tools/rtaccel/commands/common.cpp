@@ -115,29 +115,60 @@ void add_build_options(CLI::App& app, BuildOptions& options, bool with_accel) {
       ->capture_default_str();
 }
 
+namespace {
+
+// Rethrows a builder option's InvalidOptions with the flag that sets it.
+[[noreturn]] void rethrow_naming_flag(const InvalidOptions& e) {
+  static const std::pair<const char*, const char*> kFlags[] = {
+      {"max_leaf_size", "--leaf-size"},
+      {"sah_max_leaf_size", "--sah-leaf-size"},
+      {"max_depth", "--max-depth"},
+      {"sah_bins", "--sah-bins"},
+      {"sah_traversal_cost", "--sah-traversal-cost"},
+      {"sah_triangle_cost", "--sah-triangle-cost"},
+      {"spatial_split_budget", "--spatial-split-budget"},
+      {"threads", "--threads"},
+      {"grid_lambda", "--grid-lambda"},
+      {"grid_max_cells", "--grid-max-cells"},
+  };
+  const std::string message = e.what();
+  for (const auto& [field, flag] : kFlags) {
+    const std::string prefix = std::string(field) + ' ';
+    if (message.rfind(prefix, 0) == 0) throw InvalidOptions(std::string(flag) + ": " + message);
+  }
+  throw e;
+}
+
+}  // namespace
+
 std::unique_ptr<Accelerator> build_accelerator(const TriangleMesh& mesh, const BuildOptions& options) {
   try {
     return make_accelerator(mesh, options);
   } catch (const InvalidOptions& e) {
-    static const std::pair<const char*, const char*> kFlags[] = {
-        {"max_leaf_size", "--leaf-size"},
-        {"sah_max_leaf_size", "--sah-leaf-size"},
-        {"max_depth", "--max-depth"},
-        {"sah_bins", "--sah-bins"},
-        {"sah_traversal_cost", "--sah-traversal-cost"},
-        {"sah_triangle_cost", "--sah-triangle-cost"},
-        {"spatial_split_budget", "--spatial-split-budget"},
-        {"threads", "--threads"},
-        {"grid_lambda", "--grid-lambda"},
-        {"grid_max_cells", "--grid-max-cells"},
-    };
-    const std::string message = e.what();
-    for (const auto& [field, flag] : kFlags) {
-      const std::string prefix = std::string(field) + ' ';
-      if (message.rfind(prefix, 0) == 0) throw InvalidOptions(std::string(flag) + ": " + message);
-    }
-    throw;
+    rethrow_naming_flag(e);
   }
+}
+
+io::BuiltScene build_scene(io::SceneDescription description, const BuildOptions& options) {
+  SceneOptions scene_options;
+  scene_options.build = options;
+  try {
+    return io::build_scene(std::move(description), scene_options);
+  } catch (const InvalidOptions& e) {
+    rethrow_naming_flag(e);
+  }
+}
+
+CLI::Option* add_scene_option(CLI::App& app, std::string& scene, CLI::Option* mesh) {
+  return app
+      .add_option("--scene", scene,
+                  "Scene file instead of a mesh: a JSON scene of meshes and their instances (.json), or a file "
+                  "whose node hierarchy places its meshes (glTF, ...); see docs/file-formats.md")
+      ->excludes(mesh);
+}
+
+void require_mesh_or_scene(const std::string& mesh, const std::string& scene, const std::string& mesh_name) {
+  if (mesh.empty() && scene.empty()) throw UsageError(mesh_name + " or --scene is required");
 }
 
 unsigned resolved_threads(unsigned requested) {

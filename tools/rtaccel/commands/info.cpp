@@ -1,4 +1,5 @@
-// rtaccel info M: facts about a mesh and the structure built over it.
+// rtaccel info M | --scene S: facts about a mesh and the structure built
+// over it, or about a scene file's two-level structure.
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -20,6 +21,7 @@ namespace {
 
 struct InfoArgs {
   std::string mesh;
+  std::string scene;
   bool json = false;
   BuildOptions build;
 };
@@ -54,6 +56,20 @@ void print_row(const std::string& label, const std::string& value) {
   std::printf("  %-22s %s\n", label.c_str(), value.c_str());
 }
 
+nlohmann::ordered_json bounds_json(const Aabb& bounds) {
+  if (bounds.is_empty()) return nullptr;
+  return {{"min", to_json(bounds.min)}, {"max", to_json(bounds.max)}};
+}
+
+void print_bounds(const Aabb& bounds) {
+  if (bounds.is_empty()) {
+    print_row("bounds", "(empty)");
+  } else {
+    print_row("bounds min", format_vec(bounds.min));
+    print_row("bounds max", format_vec(bounds.max));
+  }
+}
+
 void print_table(const InfoArgs& args, const TriangleMesh& mesh, const MeshValidation& check,
                  const Aabb& bounds, const AccelStats& s, double build_wall_ms) {
   std::printf("mesh %s\n", args.mesh.c_str());
@@ -64,12 +80,7 @@ void print_table(const InfoArgs& args, const TriangleMesh& mesh, const MeshValid
   print_row("  index out of range", std::to_string(check.index_out_of_range));
   print_row("  non-finite", std::to_string(check.non_finite));
   print_row("  degenerate", std::to_string(check.degenerate));
-  if (bounds.is_empty()) {
-    print_row("bounds", "(empty)");
-  } else {
-    print_row("bounds min", format_vec(bounds.min));
-    print_row("bounds max", format_vec(bounds.max));
-  }
+  print_bounds(bounds);
   std::printf("accelerator %s\n", s.accel.c_str());
   print_row("triangles", std::to_string(s.triangles));
   print_row("valid triangles", std::to_string(s.valid_triangles));
@@ -99,7 +110,57 @@ void print_table(const InfoArgs& args, const TriangleMesh& mesh, const MeshValid
   print_row("build ms (wall)", format_double(build_wall_ms));
 }
 
+int run_info_scene(const InfoArgs& args) {
+  io::SceneDescription description = io::load_scene_file(args.scene);
+  const std::size_t file_meshes = description.meshes.size();
+  const std::size_t file_instances = description.instances.size();
+  const auto build_start = std::chrono::steady_clock::now();
+  const io::BuiltScene scene = build_scene(std::move(description), args.build);
+  const double build_wall_ms = elapsed_ms(build_start);
+  const SceneStats s = scene.stats();
+  const Aabb bounds = scene.scene->bounds();
+
+  if (!args.json) {
+    std::printf("scene %s\n", args.scene.c_str());
+    print_row("meshes in the file", std::to_string(file_meshes));
+    print_row("instances in the file", std::to_string(file_instances));
+    print_row("meshes in the scene", std::to_string(s.meshes));
+    print_row("instances", std::to_string(s.instances));
+    print_row("triangles", std::to_string(s.triangles));
+    print_row("instanced triangles", std::to_string(s.instanced_triangles));
+    print_bounds(bounds);
+    std::printf("accelerator %s per mesh, binned-SAH BVH2 over the instances\n", args.build.accel.c_str());
+    print_row("top-level nodes", std::to_string(s.top_level_nodes));
+    print_row("total bytes", std::to_string(s.bytes));
+    print_row("commit ms", format_double(s.commit_ms));
+    print_row("top level ms", format_double(s.top_level_ms));
+    print_row("build ms (wall)", format_double(build_wall_ms));
+    std::fflush(stdout);
+    return kExitOk;
+  }
+  nlohmann::ordered_json j;
+  j["scene"] = args.scene;
+  j["meshes_in_file"] = file_meshes;
+  j["instances_in_file"] = file_instances;
+  j["bounds"] = bounds_json(bounds);
+  j["threads"] = resolved_threads(args.build.threads);
+  j["build_ms_wall"] = build_wall_ms;
+  j["stats"] = {{"accel", args.build.accel},
+                {"meshes", s.meshes},
+                {"instances", s.instances},
+                {"triangles", s.triangles},
+                {"instanced_triangles", s.instanced_triangles},
+                {"top_level_nodes", s.top_level_nodes},
+                {"bytes", s.bytes},
+                {"commit_ms", s.commit_ms},
+                {"top_level_ms", s.top_level_ms}};
+  std::cout << j.dump() << '\n';
+  return kExitOk;
+}
+
 int run_info(const InfoArgs& args) {
+  require_mesh_or_scene(args.mesh, args.scene, "a mesh (M)");
+  if (!args.scene.empty()) return run_info_scene(args);
   const TriangleMesh mesh = gen::load_mesh(args.mesh);
   const MeshValidation check = mesh.validate();
   const Aabb bounds = mesh.bounds();
@@ -123,11 +184,7 @@ int run_info(const InfoArgs& args) {
                             {"index_out_of_range", check.index_out_of_range},
                             {"non_finite", check.non_finite},
                             {"degenerate", check.degenerate}};
-  if (bounds.is_empty()) {
-    j["bounds"] = nullptr;
-  } else {
-    j["bounds"] = {{"min", to_json(bounds.min)}, {"max", to_json(bounds.max)}};
-  }
+  j["bounds"] = bounds_json(bounds);
   j["threads"] = resolved_threads(args.build.threads);
   j["build_ms_wall"] = build_wall_ms;
   j["stats"] = bench::stats_json(stats);
@@ -141,8 +198,9 @@ Command add_info_command(CLI::App& root) {
   auto args = std::make_shared<InfoArgs>();
   CLI::App* app = root.add_subcommand(
       "info", "Print facts about a mesh (counts, bounds, flagged triangles) and statistics of "
-              "the structure built over it");
-  app->add_option("mesh", args->mesh, "Mesh file or scene spec")->required();
+              "the structure built over it, or about a scene file's meshes, instances and structures");
+  CLI::Option* mesh = app->add_option("mesh", args->mesh, "Mesh file or scene spec");
+  add_scene_option(*app, args->scene, mesh);
   app->add_flag("--json", args->json, "Print one JSON object instead of a table");
   add_build_options(*app, args->build);
   return {app, [args] { return run_info(*args); }};

@@ -1,4 +1,5 @@
-// rtaccel rays KIND --mesh M --out R.rays: generate a ray set for a mesh.
+// rtaccel rays KIND --mesh M | --scene S --out R.rays: generate a ray set
+// for a mesh or a scene file.
 #include <cstdint>
 #include <iostream>
 #include <memory>
@@ -19,12 +20,14 @@ constexpr std::uint64_t kMaxRays = 100'000'000;
 struct RaysArgs {
   std::string kind;
   std::string mesh;
+  std::string scene;
   std::string out;
   gen::RayOptions rays;
   BuildOptions build;
 };
 
 int run_rays(const RaysArgs& args) {
+  require_mesh_or_scene(args.mesh, args.scene, "--mesh");
   const gen::RayKind kind = gen::parse_ray_kind(args.kind);
   const std::uint64_t count = std::uint64_t(args.rays.width) * args.rays.height;
   if (count > kMaxRays) {
@@ -32,10 +35,21 @@ int run_rays(const RaysArgs& args) {
                      std::to_string(args.rays.height) + " asks for " + std::to_string(count) +
                      " rays, more than the limit of " + std::to_string(kMaxRays));
   }
-  const TriangleMesh mesh = gen::load_mesh(args.mesh);
-  // The accelerator finds the primary hits that diffuse and shadow rays start from.
-  const std::unique_ptr<Accelerator> accel = build_accelerator(mesh, args.build);
-  const std::vector<Ray> rays = gen::generate_rays(kind, mesh, *accel, args.rays);
+  std::vector<Ray> rays;
+  std::string described;
+  if (args.scene.empty()) {
+    const TriangleMesh mesh = gen::load_mesh(args.mesh);
+    // The accelerator finds the primary hits that diffuse and shadow rays start from.
+    const std::unique_ptr<Accelerator> accel = build_accelerator(mesh, args.build);
+    rays = gen::generate_rays(kind, mesh, *accel, args.rays);
+    described = args.mesh + " (" + std::to_string(mesh.triangle_count()) + " triangles)";
+  } else {
+    const io::BuiltScene scene = build_scene(io::load_scene_file(args.scene), args.build);
+    rays = gen::generate_rays(kind, scene.trace_target(), args.rays);
+    const SceneStats stats = scene.stats();
+    described = args.scene + " (" + std::to_string(stats.instanced_triangles) + " triangles in " +
+                std::to_string(stats.instances) + " instances)";
+  }
   if (rays.size() != count) {
     throw std::runtime_error("generated " + std::to_string(rays.size()) + " rays instead of " +
                              std::to_string(count));
@@ -43,8 +57,7 @@ int run_rays(const RaysArgs& args) {
   io::write_rays(args.out, rays);
   std::cout << "wrote " << rays.size() << ' ' << gen::to_string(kind) << " rays ("
             << args.rays.width << 'x' << args.rays.height << ", seed " << args.rays.seed
-            << ") for " << args.mesh << " (" << mesh.triangle_count() << " triangles) to "
-            << args.out << '\n';
+            << ") for " << described << " to " << args.out << '\n';
   return kExitOk;
 }
 
@@ -58,7 +71,8 @@ Command add_rays_command(CLI::App& root) {
   app->add_option("kind", args->kind, "Ray kind")
       ->required()
       ->check(CLI::IsMember({"primary", "diffuse", "shadow", "random"}));
-  app->add_option("--mesh", args->mesh, "Mesh file or scene spec")->required();
+  CLI::Option* mesh = app->add_option("--mesh", args->mesh, "Mesh file or scene spec");
+  add_scene_option(*app, args->scene, mesh);
   app->add_option("--out", args->out, ".rays file to write")->required();
   app->add_option("--width", args->rays.width, "Image width in pixels (one ray per pixel)")
       ->check(decimal_validator())
