@@ -6,8 +6,9 @@
 #include "rtaccel/io/ray_files.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static constexpr rtaccel::fuzz::RecordVersion kVersions[] = {{1, 32}};
   rtaccel::fuzz::check_record_reader<rtaccel::Ray>(
-      data, size, "RAYS", ".rays", [](const auto& file) { return rtaccel::io::read_rays(file); },
-      [](const auto& file, const auto& rays) { rtaccel::io::write_rays(file, rays); });
+      data, size, "RAYS", ".rays", kVersions, [](const auto& file) { return rtaccel::io::read_rays(file); },
+      [](const auto& file, const auto& rays, std::uint32_t) { rtaccel::io::write_rays(file, rays); });
   return 0;
 }

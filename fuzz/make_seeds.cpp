@@ -53,7 +53,15 @@ void hit_seeds(const fs::path& dir) {
   io::write_hits(dir / "mixed.hits", hits);
   const std::vector<Ray> ray = {Ray{}};
   io::write_rays(dir / "rays_magic.hits", ray);
-  write_bytes(dir / "version2.hits", std::string("HITS\2\0\0\0\0\0\0\0\0\0\0\0", 16));
+  std::vector<Hit> scene_hits = hits;
+  scene_hits[0].geom = 3;
+  scene_hits[0].inst = 0;
+  scene_hits[3].geom = 0xFFFFFFFE;
+  io::write_scene_hits(dir / "scene.hits", scene_hits);
+  write_bytes(dir / "version3.hits", std::string("HITS\3\0\0\0\0\0\0\0\0\0\0\0", 16));
+  // A version-2 header over a version-1 body: 4 records of 16 bytes are not a whole number of 24-byte ones.
+  std::string mismatched = std::string("HITS\2\0\0\0\4\0\0\0\0\0\0\0", 16) + std::string(64, '\0');
+  write_bytes(dir / "version2_short.hits", mismatched);
 }
 
 void obj_seeds(const fs::path& dir) {
