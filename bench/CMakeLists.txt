@@ -19,6 +19,7 @@ add_library(rtaccel_bench STATIC
   embree_run.cpp
   pictures.cpp
   json_fields.cpp
+  line_chart.cpp
   # The tables and report.md, rendered from the JSON.
   terminal_tables.cpp
   report.cpp
