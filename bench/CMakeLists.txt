@@ -35,7 +35,7 @@ target_link_libraries(rtaccel_bench
 
 if(embree_FOUND AND TARGET embree)
   message(STATUS "rtaccel: bench measures Embree ${embree_VERSION}")
-  target_sources(rtaccel_bench PRIVATE embree_tracer.cpp)
+  target_sources(rtaccel_bench PRIVATE embree_tracer.cpp embree_dynamic.cpp)
   # Embree's imported include directories are SYSTEM: its headers stay out of -Werror.
   target_link_libraries(rtaccel_bench PRIVATE embree)
   target_compile_definitions(rtaccel_bench PUBLIC RTACCEL_HAVE_EMBREE=1)

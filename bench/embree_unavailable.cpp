@@ -1,6 +1,8 @@
-// Stand-in for embree_tracer.cpp when CMake did not find Embree 3.
+// Stand-in for embree_tracer.cpp and embree_dynamic.cpp when CMake did not
+// find Embree 3.
 #include <stdexcept>
 
+#include "bench/embree_dynamic.hpp"
 #include "bench/embree_tracer.hpp"
 
 namespace rtaccel::bench {
@@ -10,6 +12,15 @@ bool embree_available() { return false; }
 std::string embree_version() { return {}; }
 
 std::unique_ptr<Accelerator> make_embree_tracer(const TriangleMesh&, const EmbreeOptions&) {
+  throw std::logic_error("rtaccel was built without Embree 3");
+}
+
+std::unique_ptr<EmbreeMovingMesh> make_embree_moving_mesh(const TriangleMesh&, const EmbreeOptions&, EmbreeUpdate) {
+  throw std::logic_error("rtaccel was built without Embree 3");
+}
+
+std::unique_ptr<EmbreeInstances> make_embree_instances(std::span<const TriangleMesh>, std::span<const EmbreePlacement>,
+                                                       const TriangleMesh&, const EmbreeOptions&) {
   throw std::logic_error("rtaccel was built without Embree 3");
 }
 
