@@ -19,10 +19,17 @@ add_library(rtaccel_bench STATIC
   embree_run.cpp
   pictures.cpp
   json_fields.cpp
+  # The animation section: motions, the threshold table, the chart.
+  animation.cpp
+  motions.cpp
+  motion_run.cpp
+  motion_tracks.cpp
+  threshold_choice.cpp
   line_chart.cpp
   # The tables and report.md, rendered from the JSON.
   terminal_tables.cpp
   report.cpp
+  animation_tables.cpp
   findings.cpp
   scene_tables.cpp
   text_table.cpp

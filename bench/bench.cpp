@@ -1,5 +1,6 @@
 // run_bench(): the options checked, the structures chosen, every scene loaded
-// and then measured (scene_run.cpp), bench.json and report.md written.
+// and then measured (scene_run.cpp), the animation section (animation.cpp),
+// bench.json and report.md written.
 #include <algorithm>
 #include <cstddef>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/animation.hpp"
 #include "bench/bench.hpp"
 #include "bench/clock.hpp"
 #include "bench/embree_tracer.hpp"
@@ -100,6 +102,7 @@ Json run_bench(const BenchConfig& config) {
 
   bool embree = false;
   const std::vector<std::string> accels = chosen_accelerators(config, embree);
+  if (animation_wanted(config)) check_animation_config(config.animation);
 
   std::vector<gen::RayKind> kinds;
   for (gen::RayKind kind : config.ray_kinds) {
@@ -131,6 +134,9 @@ Json run_bench(const BenchConfig& config) {
     run.progress.scene(s, loaded.size(), loaded[s].spec);
     result["scenes"].push_back(run_scene(loaded[s], run));
     loaded[s] = LoadedScene{};  // free the mesh
+  }
+  if (animation_wanted(config)) {  // config: effective has the default scenes filled in
+    result["animation"] = run_animation(effective, embree, mesh_dir, images_dir, run.progress);
   }
   result["wall_s"] = ms_since(wall_start) / 1e3;
 

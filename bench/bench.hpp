@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,32 @@
 namespace rtaccel::bench {
 
 using Json = nlohmann::ordered_json;
+
+// The animation section (animation.hpp): a mesh deformed over frames and
+// kept up to date by refitting, rebuilding or the Scene's policy. See
+// docs/bench.md, "Animation".
+struct AnimationConfig {
+  // nullopt: run when the scenes and accelerators are the defaults (plain
+  // `rtaccel bench`, `--quick`): the section measures neither.
+  std::optional<bool> enabled;
+  std::vector<std::string> motions = {"twist", "explode"};  // see motions.hpp
+  // A scene spec or mesh file; empty: armadillo.off, else bunny00.off in the
+  // mesh folder, else sphere:50 (50,000 triangles).
+  std::string mesh;
+  unsigned frames = 100;
+  unsigned width = 64, height = 64;  // diffuse rays per frame
+  unsigned repeat = 3;               // timed traces per frame and structure at most (the fastest kept)
+  // refit_or_rebuild's max_sah_growth values run beside the default one; the
+  // threshold table charges each its update time plus ray_budget rays per
+  // frame at the Mrays/s it measured.
+  std::vector<double> thresholds = {1.1, 1.25, 1.5, 2.0, 3.0};
+  double ray_budget = 1 << 20;
+  std::size_t checked_frames = 3;  // frames checked against naive: the first, the last, evenly between
+};
+
+// `--quick`'s animation: one motion on a small mesh over a few frames, a
+// few seconds in all.
+AnimationConfig quick_animation_config();
 
 struct BenchConfig {
   // Scene specs or mesh files; empty: default_scenes(quick, mesh_dir).
@@ -50,6 +77,7 @@ struct BenchConfig {
   std::string embree_quality = "medium";
   bool embree_both_isas = true;    // also try "isa=avx2" and report the faster device
   BuildOptions build;              // builder options (accel and threads are set per run)
+  AnimationConfig animation;
   // Progress lines ("bench: [1/3] uniform:1000 | bvh-sah | build") go here;
   // nullptr: quiet.
   std::ostream* progress = nullptr;

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/animation_tables.hpp"
 #include "bench/bench.hpp"
 #include "bench/findings.hpp"
 #include "bench/number_format.hpp"
@@ -96,6 +97,7 @@ std::string format_report(const Json& result) {
   out << "nodes/ray, tris/ray: boxes (grid: cells) visited and triangles tested per ray, from each structure's "
          "counting traversal (run once, untimed). x naive: throughput over naive's; x embree: throughput relative to "
          "Embree's on the same rays and threads.\n";
+  if (result.contains("animation")) out << '\n' << animation_markdown(result["animation"]);
   return out.str();
 }
 

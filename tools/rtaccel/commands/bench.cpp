@@ -19,6 +19,8 @@ struct BenchArgs {
   std::string mesh_dir;
   bool quick = false;
   bool no_embree_avx2 = false;
+  bool animation = false;
+  bool no_animation = false;
   CLI::App* app = nullptr;
 };
 
@@ -33,7 +35,12 @@ int run_bench_command(BenchArgs& args) {
     if (args.app->count("--width") == 0) config.width = kQuickSide;
     if (args.app->count("--height") == 0) config.height = kQuickSide;
     if (args.app->count("--repeat") == 0) config.repeat = kQuickRepeat;
+    bench::AnimationConfig quick = bench::quick_animation_config();
+    if (args.app->count("--frames") != 0) quick.frames = config.animation.frames;
+    config.animation = quick;
   }
+  if (args.animation) config.animation.enabled = true;
+  if (args.no_animation) config.animation.enabled = false;
   config.ray_kinds.clear();
   for (const std::string& kind : args.rays) config.ray_kinds.push_back(gen::parse_ray_kind(kind));
   config.threads = config.build.threads;
@@ -109,12 +116,20 @@ Command add_bench_command(CLI::App& root) {
                   "$RTACCEL_MESH_DIR or ./cache/meshes");
   app->add_flag("--quick", args->quick,
                 "A short run (under 30 s on 2 cores): scenes of about 50,000 triangles, 128x128 rays, one run "
-                "per kind");
+                "per kind, and a small animation section");
   app->add_option("--embree-quality", config.embree_quality, "Embree build quality")
       ->check(CLI::IsMember({"low", "medium", "high"}))
       ->capture_default_str();
   app->add_flag("--no-embree-avx2", args->no_embree_avx2,
                 "Measure Embree with its default device only (not also with isa=avx2)");
+  app->add_flag("--animation", args->animation,
+                "Also run the animation section (a deforming mesh refitted or rebuilt per frame) with chosen "
+                "--scenes or --accels; it runs by default when neither is given");
+  app->add_flag("--no-animation", args->no_animation, "Skip the animation section")->excludes("--animation");
+  app->add_option("--frames", config.animation.frames, "Animation: frames of each motion")
+      ->check(decimal_validator())
+      ->check(CLI::Range(1u, 100000u))
+      ->capture_default_str();
   add_build_options(*app, config.build, false);
   return {app, [args] { return run_bench_command(*args); }};
 }
