@@ -19,12 +19,14 @@ add_library(rtaccel_bench STATIC
   embree_run.cpp
   pictures.cpp
   json_fields.cpp
-  # The animation section: motions, the threshold table, the chart.
+  # The animation section: motions, the forest, the threshold table, the chart.
   animation.cpp
   motions.cpp
   motion_run.cpp
   motion_tracks.cpp
   threshold_choice.cpp
+  forest.cpp
+  forest_run.cpp
   line_chart.cpp
   # The tables and report.md, rendered from the JSON.
   terminal_tables.cpp

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "bench/clock.hpp"
+#include "bench/forest_run.hpp"
 #include "bench/line_chart.hpp"
 #include "bench/motion_run.hpp"
 #include "bench/motions.hpp"
@@ -74,7 +75,7 @@ LineChart motion_chart(const Json& motion) {
   return chart;
 }
 
-Json config_json(const AnimationConfig& animation, const std::string& mesh) {
+Json config_json(const AnimationConfig& animation, const std::string& mesh, const std::vector<std::string>& forest) {
   Json json;
   json["motions"] = animation.motions;
   json["mesh"] = mesh;
@@ -85,13 +86,19 @@ Json config_json(const AnimationConfig& animation, const std::string& mesh) {
   json["thresholds"] = animation.thresholds;
   json["ray_budget"] = animation.ray_budget;
   json["checked_frames"] = animation.checked_frames;
+  json["forest_instances"] = animation.forest_instances;
+  json["forest_frames"] = animation.forest_frames;
+  json["forest_width"] = animation.forest_width;
+  json["forest_height"] = animation.forest_height;
+  json["forest_meshes"] = forest;
   return json;
 }
 
 }  // namespace
 
 void check_animation_config(const AnimationConfig& animation) {
-  if (animation.frames == 0 || animation.width == 0 || animation.height == 0) {
+  if (animation.frames == 0 || animation.width == 0 || animation.height == 0 || animation.forest_width == 0 ||
+      animation.forest_height == 0) {
     throw InvalidOptions("animation: frames and rays per frame must be at least 1");
   }
   for (const double threshold : animation.thresholds) {
@@ -125,9 +132,11 @@ Json run_animation(const BenchConfig& config, bool embree, const std::filesystem
   check_animation_config(animation);
   const auto start = Clock::now();
   const std::string mesh_spec = animation_mesh(animation, mesh_dir);
+  const std::vector<std::string> forest_specs = forest_mesh_specs(animation, mesh_dir);
   Json json;
-  json["config"] = config_json(animation, mesh_spec);
-  const std::size_t steps = animation.motions.size();
+  json["config"] = config_json(animation, mesh_spec, forest_specs);
+  const bool forest = animation.forest_instances > 0 && animation.forest_frames > 0;
+  const std::size_t steps = animation.motions.size() + (forest ? 1 : 0);
   std::size_t step = 0;
   progress.scene(step, steps, "animation: load " + mesh_spec);
   const TriangleMesh mesh = load_scene(mesh_spec);
@@ -144,6 +153,10 @@ Json run_animation(const BenchConfig& config, bool embree, const std::filesystem
     }
     json["motions"].push_back(std::move(entry));
   }
+  if (forest) {
+    progress.scene(step++, steps, "animation: forest of " + with_commas(animation.forest_instances));
+    json["forest"] = run_forest(forest_specs, config, embree, progress);
+  }
   json["wall_s"] = ms_since(start) / 1e3;
   return json;
 }
@@ -157,6 +170,11 @@ AnimationConfig quick_animation_config() {
   quick.height = 32;
   quick.repeat = 1;
   quick.checked_frames = 2;
+  quick.forest_instances = 400;
+  quick.forest_frames = 2;
+  quick.forest_width = 32;
+  quick.forest_height = 32;
+  quick.forest_meshes = {"sphere:6", "sphere:8", "sphere:10"};
   return quick;
 }
 

@@ -1,6 +1,7 @@
 // The animation section of a bench run (config.animation): each motion of a
 // mesh measured frame by frame (motion_run.hpp) with its threshold table
-// (threshold_choice.hpp) and its chart of trace speed against frame.
+// (threshold_choice.hpp) and its chart of trace speed against frame, and
+// the forest of moving instances (forest_run.hpp).
 #pragma once
 
 #include <filesystem>
@@ -24,8 +25,8 @@ void check_animation_config(const AnimationConfig& animation);
 // else bunny00.off in mesh_dir, else sphere:50.
 std::string animation_mesh(const AnimationConfig& animation, const std::filesystem::path& mesh_dir);
 
-// bench.json's "animation": "config" and "motions" (one entry per motion,
-// its chart under images_dir when that is not empty).
+// bench.json's "animation": "config", "motions" (one entry per motion, its
+// chart under images_dir when that is not empty) and "forest".
 Json run_animation(const BenchConfig& config, bool embree, const std::filesystem::path& mesh_dir,
                    const std::filesystem::path& images_dir, Progress& progress);
 

@@ -50,6 +50,8 @@ std::string threshold_text(const Json& value) {
   return out.str();
 }
 
+std::string megabytes(const Json& bytes) { return significant(number_or_zero(bytes) / 1e6); }
+
 }  // namespace
 
 Table motion_table(const Json& motion) {
@@ -114,6 +116,65 @@ std::string threshold_verdict(const Json& motion) {
   return out.str();
 }
 
+Table forest_table(const Json& forest) {
+  Table table{{"implementation", "build ms", "update ms", "top level ms", "primary", "diffuse", "shadow", "MB"},
+              {false, true, true, true, true, true, true, true},
+              {}};
+  auto add = [&](const std::string& name, const Json& side, const std::string& bytes) {
+    const Json& rates = side["mean_mrays_per_s"];
+    table.rows.push_back({name, significant(number_or_zero(side["build_ms"])),
+                          significant(number_or_zero(side["mean_update_ms"])),
+                          side.contains("mean_top_level_ms") ? significant(number_or_zero(side["mean_top_level_ms"])) : "-",
+                          significant(number_or_zero(rates["primary"])), significant(number_or_zero(rates["diffuse"])),
+                          significant(number_or_zero(rates["shadow"])), bytes});
+  };
+  add("rtaccel (" + forest["rtaccel"]["accel"].get<std::string>() + ")", forest["rtaccel"],
+      megabytes(forest["rtaccel"]["bytes"]));
+  if (forest.contains("embree")) {
+    add("embree (" + forest["embree"]["build_quality"].get<std::string>() + ")", forest["embree"],
+        megabytes(forest["embree"]["device_bytes"]));
+  }
+  return table;
+}
+
+std::vector<std::string> forest_notes(const Json& forest) {
+  std::vector<std::string> notes;
+  std::ostringstream what;
+  what << with_commas(forest["instances"].get<std::uint64_t>()) << " instances of " << forest["meshes"].size()
+       << " meshes (";
+  bool first = true;
+  for (const Json& mesh : forest["meshes"]) {
+    what << (first ? "" : ", ") << mesh["name"].get<std::string>();
+    first = false;
+  }
+  what << "; " << with_commas(forest["mesh_triangles"].get<std::uint64_t>()) << " triangles in memory, "
+       << with_commas(forest["instanced_triangles"].get<std::uint64_t>()) << " seen through the instances) on a "
+       << significant(number_or_zero(forest["ground_side"])) << "-unit square; every instance moves every frame, "
+       << forest["frames"].get<unsigned>() << " frames, " << with_commas(forest["rays_per_kind"].get<std::uint64_t>())
+       << " rays per kind. Update: set_transform on every instance and commit (Embree: rtcSetGeometryTransform, "
+          "rtcCommitGeometry on each, rtcCommitScene). MB: rtaccel's SceneStats::bytes of the forest ("
+       << megabytes(forest["rtaccel"]["forest_bytes"]) << ") plus each mesh's scene ("
+       << megabytes(forest["rtaccel"]["mesh_bytes"]) << "); Embree: what its device holds (memory monitor), its "
+          "vertex and index buffers included.";
+  notes.push_back(what.str());
+  if (forest.contains("embree")) {
+    std::uint64_t rays = 0, hit = 0, surface = 0, shadow = 0;
+    for (const Json& record : forest["per_frame"]) {
+      const Json& agreement = record["agreement_with_embree"];
+      for (const char* kind : {"primary", "diffuse"}) {
+        rays += agreement[kind]["rays"].get<std::uint64_t>();
+        hit += agreement[kind]["hit_mismatches"].get<std::uint64_t>();
+        surface += agreement[kind]["surface_mismatches"].get<std::uint64_t>();
+      }
+      shadow += agreement["shadow_mismatches"].get<std::uint64_t>();
+    }
+    notes.push_back("Agreement with Embree over all frames: " + with_commas(hit) + " hit/miss and " +
+                    with_commas(surface) + " different-surface answers in " + with_commas(rays) +
+                    " primary and diffuse rays, " + with_commas(shadow) + " different shadow answers.");
+  }
+  return notes;
+}
+
 std::string animation_text(const Json& animation) {
   std::ostringstream out;
   for (const Json& motion : animation["motions"]) {
@@ -123,6 +184,10 @@ std::string animation_text(const Json& animation) {
         << with_commas(motion["rays_per_frame"].get<std::uint64_t>()) << " diffuse rays per frame\n";
     out << motion_table(motion).text() << '\n' << threshold_rows(motion).text();
     out << "  " << threshold_verdict(motion) << '\n';
+  }
+  if (animation.contains("forest")) {
+    out << "\nforest:\n" << forest_table(animation["forest"]).text();
+    for (const std::string& note : forest_notes(animation["forest"])) out << "  " << note << '\n';
   }
   return out.str();
 }
@@ -151,6 +216,10 @@ std::string animation_markdown(const Json& animation) {
     out << "Threshold of refit_or_rebuild (each ran as its own mode over the same frames; total: update time plus "
            "the time its structures would take for the ray budget at the speed they reached each frame):\n\n";
     out << threshold_rows(motion).markdown() << '\n' << markdown_escape(threshold_verdict(motion)) << ".\n\n";
+  }
+  if (animation.contains("forest")) {
+    out << "### Forest\n\n" << forest_table(animation["forest"]).markdown() << '\n';
+    for (const std::string& note : forest_notes(animation["forest"])) out << markdown_escape(note) << "\n\n";
   }
   return out.str();
 }

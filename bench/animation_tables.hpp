@@ -23,6 +23,13 @@ Table threshold_rows(const Json& motion);
 // measurement supports, at its budget and at 1/16, 1/4 and 4 times it.
 std::string threshold_verdict(const Json& motion);
 
+// Per implementation: build, update and top-level ms, Mrays/s per kind, bytes.
+Table forest_table(const Json& forest);
+
+// "10,000 instances of 3 meshes (216,336 triangles in memory, 720M seen)...",
+// and the agreement with Embree.
+std::vector<std::string> forest_notes(const Json& forest);
+
 // The whole section as terminal text, and as report.md's Markdown.
 std::string animation_text(const Json& animation);
 std::string animation_markdown(const Json& animation);

@@ -23,8 +23,8 @@ namespace rtaccel::bench {
 using Json = nlohmann::ordered_json;
 
 // The animation section (animation.hpp): a mesh deformed over frames and
-// kept up to date by refitting, rebuilding or the Scene's policy. See
-// docs/bench.md, "Animation".
+// kept up to date by refitting, rebuilding or the Scene's policy, and a
+// forest of instances that move. See docs/bench.md, "Animation".
 struct AnimationConfig {
   // nullopt: run when the scenes and accelerators are the defaults (plain
   // `rtaccel bench`, `--quick`): the section measures neither.
@@ -42,10 +42,16 @@ struct AnimationConfig {
   std::vector<double> thresholds = {1.1, 1.25, 1.5, 2.0, 3.0};
   double ray_budget = 1 << 20;
   std::size_t checked_frames = 3;  // frames checked against naive: the first, the last, evenly between
+  // The forest: instances of the real meshes (three procedural spheres
+  // where none is found) on a square of ground, all moving every frame.
+  std::size_t forest_instances = 10000;
+  unsigned forest_frames = 4;
+  unsigned forest_width = 128, forest_height = 128;  // rays per kind
+  std::vector<std::string> forest_meshes;            // empty: the real meshes found, else spheres
 };
 
-// `--quick`'s animation: one motion on a small mesh over a few frames, a
-// few seconds in all.
+// `--quick`'s animation: one motion on a small mesh over a few frames and a
+// small forest of small meshes, a few seconds in all.
 AnimationConfig quick_animation_config();
 
 struct BenchConfig {

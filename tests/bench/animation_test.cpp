@@ -156,6 +156,13 @@ TEST(Animation, QuickRunWritesPerFrameRecords) {
   stbi_image_free(pixels);
   EXPECT_EQ(w, int(bench::LineChart{}.width));
 
+  const Json& forest = animation["forest"];
+  EXPECT_EQ(forest["instances"], quick.forest_instances);
+  ASSERT_EQ(forest["per_frame"].size(), quick.forest_frames);
+  EXPECT_GT(forest["instanced_triangles"].get<std::size_t>(), forest["mesh_triangles"].get<std::size_t>());
+  EXPECT_GT(forest["rtaccel"]["bytes"].get<std::size_t>(), 0u);
+  EXPECT_GT(forest["rtaccel"]["mean_mrays_per_s"]["shadow"].get<double>(), 0.0);
+
   const std::string report = read_file(dir / "res" / "report.md");
   EXPECT_NE(report.find("## Animation"), std::string::npos);
   EXPECT_NE(report.find("(" + chart + ")"), std::string::npos);

@@ -37,6 +37,7 @@ int run_bench_command(BenchArgs& args) {
     if (args.app->count("--repeat") == 0) config.repeat = kQuickRepeat;
     bench::AnimationConfig quick = bench::quick_animation_config();
     if (args.app->count("--frames") != 0) quick.frames = config.animation.frames;
+    if (args.app->count("--forest-instances") != 0) quick.forest_instances = config.animation.forest_instances;
     config.animation = quick;
   }
   if (args.animation) config.animation.enabled = true;
@@ -123,12 +124,17 @@ Command add_bench_command(CLI::App& root) {
   app->add_flag("--no-embree-avx2", args->no_embree_avx2,
                 "Measure Embree with its default device only (not also with isa=avx2)");
   app->add_flag("--animation", args->animation,
-                "Also run the animation section (a deforming mesh refitted or rebuilt per frame) with chosen "
-                "--scenes or --accels; it runs by default when neither is given");
+                "Also run the animation section (a deforming mesh refitted or rebuilt per frame, a forest of "
+                "moving instances) with chosen --scenes or --accels; it runs by default when neither is given");
   app->add_flag("--no-animation", args->no_animation, "Skip the animation section")->excludes("--animation");
   app->add_option("--frames", config.animation.frames, "Animation: frames of each motion")
       ->check(decimal_validator())
       ->check(CLI::Range(1u, 100000u))
+      ->capture_default_str();
+  app->add_option("--forest-instances", config.animation.forest_instances,
+                  "Animation: instances in the forest (0: no forest)")
+      ->check(decimal_validator())
+      ->check(CLI::Range(std::size_t{0}, std::size_t{10000000}))
       ->capture_default_str();
   add_build_options(*app, config.build, false);
   return {app, [args] { return run_bench_command(*args); }};
