@@ -19,9 +19,19 @@ add_library(rtaccel_bench STATIC
   embree_run.cpp
   pictures.cpp
   json_fields.cpp
+  # The animation section: motions, the forest, the threshold table, the chart.
+  animation.cpp
+  motions.cpp
+  motion_run.cpp
+  motion_tracks.cpp
+  threshold_choice.cpp
+  forest.cpp
+  forest_run.cpp
+  line_chart.cpp
   # The tables and report.md, rendered from the JSON.
   terminal_tables.cpp
   report.cpp
+  animation_tables.cpp
   findings.cpp
   scene_tables.cpp
   text_table.cpp
@@ -34,7 +44,7 @@ target_link_libraries(rtaccel_bench
 
 if(embree_FOUND AND TARGET embree)
   message(STATUS "rtaccel: bench measures Embree ${embree_VERSION}")
-  target_sources(rtaccel_bench PRIVATE embree_tracer.cpp)
+  target_sources(rtaccel_bench PRIVATE embree_tracer.cpp embree_dynamic.cpp)
   # Embree's imported include directories are SYSTEM: its headers stay out of -Werror.
   target_link_libraries(rtaccel_bench PRIVATE embree)
   target_compile_definitions(rtaccel_bench PUBLIC RTACCEL_HAVE_EMBREE=1)
