@@ -88,6 +88,13 @@ std::vector<std::string> accelerator_names() {
   return names;
 }
 
+void Accelerator::intersect_filtered(std::span<const Ray>, std::span<Hit>, const HitFilter&) const {
+  throw InvalidOptions(stats().accel + " does not support hit filters");
+}
+void Accelerator::occluded_filtered(std::span<const Ray>, std::span<std::uint8_t>, const HitFilter&) const {
+  throw InvalidOptions(stats().accel + " does not support hit filters");
+}
+
 std::unique_ptr<Accelerator> make_accelerator(const TriangleMesh& mesh, const BuildOptions& options) {
   validate(options);
   for (const Registration& entry : registry())

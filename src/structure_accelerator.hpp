@@ -17,6 +17,8 @@ namespace rtaccel::detail {
 //   void intersect(TriangleTest, const Ray*, Hit*, std::size_t) const;
 //   void occluded(TriangleTest, const Ray*, std::uint8_t*, std::size_t) const;
 //   void intersect_counting(TriangleTest, const Ray*, Hit*, RayCost*, std::size_t) const;
+//   void intersect_filtered(TriangleTest, const Ray*, Hit*, std::size_t, const HitFilter&) const;
+//   void occluded_filtered(TriangleTest, const Ray*, std::uint8_t*, std::size_t, const HitFilter&) const;
 // and, if the structure can be refitted,
 //   bool can_refit() const;
 //   template <class Visit> void for_each_triangle_id(Visit&&) const;
@@ -48,6 +50,19 @@ class StructureAccelerator final : public Accelerator {
     check_batch_sizes(rays.size(), costs.size());
     for_each_ray_parallel(threads_, rays.size(), [&](std::size_t begin, std::size_t end) {
       tracer_.intersect_counting(test_, rays.data() + begin, hits.data() + begin, costs.data() + begin, end - begin);
+    });
+  }
+  void intersect_filtered(std::span<const Ray> rays, std::span<Hit> hits, const HitFilter& filter) const override {
+    check_batch_sizes(rays.size(), hits.size());
+    for_each_ray_parallel(threads_, rays.size(), [&](std::size_t begin, std::size_t end) {
+      tracer_.intersect_filtered(test_, rays.data() + begin, hits.data() + begin, end - begin, filter);
+    });
+  }
+  void occluded_filtered(std::span<const Ray> rays, std::span<std::uint8_t> occluded,
+                         const HitFilter& filter) const override {
+    check_batch_sizes(rays.size(), occluded.size());
+    for_each_ray_parallel(threads_, rays.size(), [&](std::size_t begin, std::size_t end) {
+      tracer_.occluded_filtered(test_, rays.data() + begin, occluded.data() + begin, end - begin, filter);
     });
   }
   AccelStats stats() const override { return stats_; }
@@ -111,6 +126,24 @@ struct InlineTracer {
         costs[i] = {static_cast<std::uint32_t>(counters.nodes_visited),
                     static_cast<std::uint32_t>(counters.triangles_tested)};
       }
+    });
+  }
+  void intersect_filtered(TriangleTest test, const Ray* rays, Hit* hits, std::size_t count,
+                          const HitFilter& filter) const {
+    with_triangle_test(test, [&]<class Test>() {
+      for (std::size_t i = 0; i < count; ++i)
+        hits[i] = structure.template intersect<Test>(rays[i], bvh::NoTraversalCounters{},
+                                                     FilterCandidates(filter, rays[i]));
+    });
+  }
+  void occluded_filtered(TriangleTest test, const Ray* rays, std::uint8_t* occluded, std::size_t count,
+                         const HitFilter& filter) const {
+    with_triangle_test(test, [&]<class Test>() {
+      for (std::size_t i = 0; i < count; ++i)
+        occluded[i] = structure.template occluded<Test>(rays[i], bvh::NoTraversalCounters{},
+                                                        FilterCandidates(filter, rays[i]))
+                          ? 1
+                          : 0;
     });
   }
 };

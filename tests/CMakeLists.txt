@@ -17,6 +17,7 @@ add_executable(rtaccel_core_tests
   core/wide_bvh_test.cpp
   core/scene_test.cpp
   core/refit_test.cpp
+  core/hit_filter_test.cpp
   core/scene_update_test.cpp
 )
 target_link_libraries(rtaccel_core_tests PRIVATE rtaccel rtaccel_io GTest::gtest_main)

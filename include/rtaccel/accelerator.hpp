@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "rtaccel/geometry.hpp"
+#include "rtaccel/hit_filter.hpp"
 #include "rtaccel/mesh.hpp"
 
 namespace rtaccel {
@@ -107,6 +108,13 @@ class Accelerator {
   // Closest hit as intersect(), also counting each ray's work. A separately
   // compiled instance of the same traversal: the fast path pays nothing.
   virtual void intersect_counting(std::span<const Ray> rays, std::span<Hit> hits, std::span<RayCost> costs) const = 0;
+  // Closest and any hit with a filter that sees each candidate hit
+  // (rtaccel/hit_filter.hpp). Separately compiled, as intersect_counting, so
+  // the unfiltered queries pay nothing for it. The library's structures all
+  // implement them; an implementation without filters throws InvalidOptions.
+  virtual void intersect_filtered(std::span<const Ray> rays, std::span<Hit> hits, const HitFilter& filter) const;
+  virtual void occluded_filtered(std::span<const Ray> rays, std::span<std::uint8_t> occluded,
+                                 const HitFilter& filter) const;
 
   // Refitting (rtaccel/bvh/refit.hpp): the structure follows the mesh's new
   // vertex positions and keeps its tree. Every BVH but bvh-sbvh can, and

@@ -101,6 +101,18 @@ struct UserGeometry {
   std::function<bool(const Ray& ray, std::uint32_t primitive)> occluded;
 };
 
+// A filter on a scene's triangle hits (rtaccel/hit_filter.hpp), as Embree's
+// geometry and context filter functions. accept(context, ray, candidate) sees
+// each candidate on a mesh marked with set_filtered (on every mesh when
+// every_mesh is set) with candidate.prim, .geom and .inst filled, t in the
+// caller's units, and the ray in the mesh's own space: through an instance,
+// the caller's ray moved by the instance's inverse transform. User
+// geometries filter in their own callbacks.
+struct SceneFilter {
+  HitFilter filter;
+  bool every_mesh = false;
+};
+
 // When a commit refits a moved mesh's structure and when it rebuilds it.
 struct RebuildPolicy {
   enum class Mode { refit_or_rebuild, always_refit, always_rebuild };
@@ -150,6 +162,7 @@ class Scene {
   void vertices_changed(GeometryId mesh);                                    // a view's arrays changed in place
   void set_transform(GeometryId instance, const Transform3x4& object_to_world);
   void set_mask(GeometryId geometry, std::uint32_t mask);
+  void set_filtered(GeometryId mesh, bool filtered);  // whether a SceneFilter sees its hits
   void enable(GeometryId geometry);
   void disable(GeometryId geometry);
   void remove(GeometryId geometry);
@@ -167,6 +180,9 @@ class Scene {
   // wins. Throws SceneError before the first commit.
   Hit intersect(const Ray& ray, std::uint32_t mask = 0xFFFFFFFFu) const;
   bool occluded(const Ray& ray, std::uint32_t mask = 0xFFFFFFFFu) const;
+  // The same with a filter on the candidates of filtered meshes (SceneFilter).
+  Hit intersect(const Ray& ray, std::uint32_t mask, const SceneFilter& filter) const;
+  bool occluded(const Ray& ray, std::uint32_t mask, const SceneFilter& filter) const;
   // Batches, over BuildOptions::threads threads; masks is empty (all ones)
   // or one per ray.
   void intersect(std::span<const Ray> rays, std::span<Hit> hits, std::span<const std::uint32_t> masks = {}) const;

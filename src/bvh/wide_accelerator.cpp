@@ -29,6 +29,14 @@ struct WideTracer {
   void intersect_counting(TriangleTest test, const Ray* rays, Hit* hits, RayCost* costs, std::size_t count) const {
     kernels.intersect_counting(bvh, test, rays, hits, costs, count);
   }
+  void intersect_filtered(TriangleTest test, const Ray* rays, Hit* hits, std::size_t count,
+                          const HitFilter& filter) const {
+    kernels.intersect_filtered(bvh, test, rays, hits, count, filter);
+  }
+  void occluded_filtered(TriangleTest test, const Ray* rays, std::uint8_t* occluded, std::size_t count,
+                         const HitFilter& filter) const {
+    kernels.occluded_filtered(bvh, test, rays, occluded, count, filter);
+  }
   bool can_refit() const { return true; }
   template <class Visit>
   void for_each_triangle_id(Visit&& visit) const {

@@ -137,8 +137,8 @@ template <int Width>
 
 // Closest hit: children visited nearest entry first; pending ones carry their
 // entry distance and are dropped when a closer hit has been found.
-template <int Width, class Test, bool kNonNegativeEntry, int kOctant, class Counters>
-Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters) {
+template <int Width, class Test, bool kNonNegativeEntry, int kOctant, class Counters, class Filter = AcceptEveryHit>
+Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters, const Filter& filter = {}) {
   using F = typename Lanes<Width>::F;
   const TraceableRay traced(input);
   const Ray& ray = traced.ray;
@@ -196,7 +196,7 @@ Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters
       bool found = false;
       for (std::uint32_t p = 0; p < packs; ++p) {
         counters.test_triangles(kPackWidth);
-        found |= leaf_tester.closest(bvh.pack(first_pack, p), ray.tmin, tmax, hit);
+        found |= leaf_tester.closest(bvh.pack(first_pack, p), ray.tmin, tmax, hit, filter, traced.t_scale);
       }
       if (found) cull_tmax = widen_upper(tmax);
     }
@@ -217,8 +217,8 @@ Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters
 // Any hit: the first triangle found ends the walk, so children are taken in
 // slot order, unsorted (nearest-first measured the same on shadow rays, and
 // costs a sort per node).
-template <int Width, class Test, bool kNonNegativeEntry, int kOctant>
-bool walk_any(const WideBvh<Width>& bvh, const Ray& input) {
+template <int Width, class Test, bool kNonNegativeEntry, int kOctant, class Filter = AcceptEveryHit>
+bool walk_any(const WideBvh<Width>& bvh, const Ray& input, const Filter& filter = {}) {
   using F = typename Lanes<Width>::F;
   const TraceableRay traced(input);
   const Ray& ray = traced.ray;
@@ -252,7 +252,7 @@ bool walk_any(const WideBvh<Width>& bvh, const Ray& input) {
     } else {
       const std::uint32_t first_pack = ChildRef::first_pack(ref), packs = ChildRef::pack_count(ref);
       for (std::uint32_t p = 0; p < packs; ++p)
-        if (leaf_tester.any(bvh.pack(first_pack, p), ray.tmin, ray.tmax)) return true;
+        if (leaf_tester.any(bvh.pack(first_pack, p), ray.tmin, ray.tmax, filter, traced.t_scale)) return true;
     }
     if (stack_size == 0) return false;
     ref = stack[--stack_size];
@@ -328,5 +328,31 @@ void occluded_rays(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays
     for (std::size_t i = 0; i < count; ++i) occluded[i] = trace_any<Width, MollerTrumboreTest>(bvh, rays[i]);
   } else {
     for (std::size_t i = 0; i < count; ++i) occluded[i] = trace_any<Width, WatertightTest>(bvh, rays[i]);
+  }
+}
+
+// Filtered queries (rtaccel/hit_filter.hpp) take the general walk only: they
+// call back per candidate anyway, and one instance per test keeps the
+// kernels' code small.
+template <int Width>
+void intersect_rays_filtered(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays, Hit* hits,
+                             std::size_t count, const HitFilter& filter) {
+  NoTraversalCounters counters;
+  for (std::size_t i = 0; i < count; ++i) {
+    const FilterCandidates candidates(filter, rays[i]);
+    hits[i] = test == TriangleTest::moller_trumbore
+                  ? walk_closest<Width, MollerTrumboreTest, false, -1>(bvh, rays[i], counters, candidates)
+                  : walk_closest<Width, WatertightTest, false, -1>(bvh, rays[i], counters, candidates);
+  }
+}
+
+template <int Width>
+void occluded_rays_filtered(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays, std::uint8_t* occluded,
+                            std::size_t count, const HitFilter& filter) {
+  for (std::size_t i = 0; i < count; ++i) {
+    const FilterCandidates candidates(filter, rays[i]);
+    occluded[i] = test == TriangleTest::moller_trumbore
+                      ? walk_any<Width, MollerTrumboreTest, false, -1>(bvh, rays[i], candidates)
+                      : walk_any<Width, WatertightTest, false, -1>(bvh, rays[i], candidates);
   }
 }

@@ -15,6 +15,9 @@ struct WideKernels {
   void (*intersect)(const WideBvh<Width>&, TriangleTest, const Ray*, Hit*, std::size_t);
   void (*intersect_counting)(const WideBvh<Width>&, TriangleTest, const Ray*, Hit*, RayCost*, std::size_t);
   void (*occluded)(const WideBvh<Width>&, TriangleTest, const Ray*, std::uint8_t*, std::size_t);
+  void (*intersect_filtered)(const WideBvh<Width>&, TriangleTest, const Ray*, Hit*, std::size_t, const HitFilter&);
+  void (*occluded_filtered)(const WideBvh<Width>&, TriangleTest, const Ray*, std::uint8_t*, std::size_t,
+                            const HitFilter&);
 };
 
 namespace wide_portable {

@@ -92,15 +92,20 @@ struct LeafTester<WatertightTest> {
     return prepared_ray;
   }
 
-  // Lowers tmax and sets hit on every preferred hit; true if there was one.
-  [[gnu::always_inline]] bool closest(const TrianglePack& pack, float tmin, float& tmax, Hit& hit) const {
+  // Lowers tmax and sets hit on every preferred hit the filter accepts
+  // (rtaccel/hit_filter.hpp; t_scale maps t to the caller's units); true if
+  // there was one.
+  template <class Filter>
+  [[gnu::always_inline]] bool closest(const TrianglePack& pack, float tmin, float& tmax, Hit& hit,
+                                      const Filter& filter, float t_scale) const {
     const PackRay& ray = pack_ray();
     const PackHits lanes = intersect_pack_watertight(pack, ray, tmin, tmax);
     bool found = false;
     for (unsigned bits = lanes.hits; bits != 0; bits &= bits - 1) {
       const int lane = __builtin_ctz(bits);
       const float t = lanes.t[lane];
-      if (t <= tmax && is_preferred_hit(t, pack.id[lane], tmax, hit.prim)) {
+      if (t <= tmax && is_preferred_hit(t, pack.id[lane], tmax, hit.prim) &&
+          filter_accepts(filter, t, t_scale, pack.id[lane], lanes.u[lane], lanes.v[lane])) {
         tmax = t;
         hit = {t, pack.id[lane], lanes.u[lane], lanes.v[lane]};
         found = true;
@@ -110,7 +115,8 @@ struct LeafTester<WatertightTest> {
       const int lane = __builtin_ctz(bits);
       TriangleHit candidate;
       if (WatertightTest::intersect(pack.vertices(lane), ray.scalar, tmin, tmax, candidate) &&
-          is_preferred_hit(candidate.t, pack.id[lane], tmax, hit.prim)) {
+          is_preferred_hit(candidate.t, pack.id[lane], tmax, hit.prim) &&
+          filter_accepts(filter, candidate.t, t_scale, pack.id[lane], candidate.u, candidate.v)) {
         tmax = candidate.t;
         hit = {candidate.t, pack.id[lane], candidate.u, candidate.v};
         found = true;
@@ -119,13 +125,24 @@ struct LeafTester<WatertightTest> {
     return found;
   }
 
-  [[gnu::always_inline]] bool any(const TrianglePack& pack, float tmin, float tmax) const {
+  template <class Filter>
+  [[gnu::always_inline]] bool any(const TrianglePack& pack, float tmin, float tmax, const Filter& filter,
+                                  float t_scale) const {
     const PackRay& ray = pack_ray();
     const PackHits lanes = intersect_pack_watertight(pack, ray, tmin, tmax);
-    if (lanes.hits != 0) return true;
+    if constexpr (Filter::kActive) {
+      for (unsigned bits = lanes.hits; bits != 0; bits &= bits - 1) {
+        const int lane = __builtin_ctz(bits);
+        if (filter_accepts(filter, lanes.t[lane], t_scale, pack.id[lane], lanes.u[lane], lanes.v[lane])) return true;
+      }
+    } else if (lanes.hits != 0) {
+      return true;
+    }
     for (unsigned bits = lanes.exact; bits != 0; bits &= bits - 1) {
+      const int lane = __builtin_ctz(bits);
       TriangleHit candidate;
-      if (WatertightTest::intersect(pack.vertices(__builtin_ctz(bits)), ray.scalar, tmin, tmax, candidate))
+      if (WatertightTest::intersect(pack.vertices(lane), ray.scalar, tmin, tmax, candidate) &&
+          filter_accepts(filter, candidate.t, t_scale, pack.id[lane], candidate.u, candidate.v))
         return true;
     }
     return false;
@@ -137,13 +154,16 @@ struct LeafTester<MollerTrumboreTest> {
   MollerTrumboreTest::RayData ray;
   explicit LeafTester(const Ray& r) : ray(r) {}
 
-  bool closest(const TrianglePack& pack, float tmin, float& tmax, Hit& hit) const {
+  template <class Filter>
+  bool closest(const TrianglePack& pack, float tmin, float& tmax, Hit& hit, const Filter& filter,
+               float t_scale) const {
     bool found = false;
     for (int lane = 0; lane < kPackWidth; ++lane) {
       TriangleHit candidate;
       if (pack.id[lane] != kInvalidPrim &&
           MollerTrumboreTest::intersect(pack.vertices(lane), ray, tmin, tmax, candidate) &&
-          is_preferred_hit(candidate.t, pack.id[lane], tmax, hit.prim)) {
+          is_preferred_hit(candidate.t, pack.id[lane], tmax, hit.prim) &&
+          filter_accepts(filter, candidate.t, t_scale, pack.id[lane], candidate.u, candidate.v)) {
         tmax = candidate.t;
         hit = {candidate.t, pack.id[lane], candidate.u, candidate.v};
         found = true;
@@ -151,11 +171,13 @@ struct LeafTester<MollerTrumboreTest> {
     }
     return found;
   }
-  bool any(const TrianglePack& pack, float tmin, float tmax) const {
+  template <class Filter>
+  bool any(const TrianglePack& pack, float tmin, float tmax, const Filter& filter, float t_scale) const {
     for (int lane = 0; lane < kPackWidth; ++lane) {
       TriangleHit candidate;
       if (pack.id[lane] != kInvalidPrim &&
-          MollerTrumboreTest::intersect(pack.vertices(lane), ray, tmin, tmax, candidate))
+          MollerTrumboreTest::intersect(pack.vertices(lane), ray, tmin, tmax, candidate) &&
+          filter_accepts(filter, candidate.t, t_scale, pack.id[lane], candidate.u, candidate.v))
         return true;
     }
     return false;

@@ -32,6 +32,7 @@ struct Scene::Committed {
     EntryKind kind = EntryKind::mesh;
     GeometryId geom = 0;               // the geometry's id in this scene
     std::uint32_t mask = 0xFFFFFFFFu;
+    bool filtered = false;                   // meshes: SceneFilter sees their candidates
     std::uint32_t instance_id = kInvalidId;  // instances: what hits report as inst
     bool transformed = false;                // instances: not the identity
     Transform3x4 world_to_object;            // instances

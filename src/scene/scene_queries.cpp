@@ -85,6 +85,16 @@ bool Scene::occluded(const Ray& ray, std::uint32_t mask) const {
   return scene_trace::occluded(committed_or_throw(state_->committed), ray, mask);
 }
 
+Hit Scene::intersect(const Ray& ray, std::uint32_t mask, const SceneFilter& filter) const {
+  if (filter.filter.accept == nullptr) throw std::invalid_argument("scene query: a SceneFilter without a function");
+  return scene_trace::intersect(committed_or_throw(state_->committed), ray, mask, &filter);
+}
+
+bool Scene::occluded(const Ray& ray, std::uint32_t mask, const SceneFilter& filter) const {
+  if (filter.filter.accept == nullptr) throw std::invalid_argument("scene query: a SceneFilter without a function");
+  return scene_trace::occluded(committed_or_throw(state_->committed), ray, mask, &filter);
+}
+
 void Scene::intersect(std::span<const Ray> rays, std::span<Hit> hits, std::span<const std::uint32_t> masks) const {
   const Committed& scene = committed_or_throw(state_->committed);
   detail::check_batch_sizes(rays.size(), hits.size());

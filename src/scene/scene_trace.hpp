@@ -20,6 +20,42 @@ inline bool is_preferred(const Hit& candidate, const Hit& best) {
   return std::tie(candidate.inst, candidate.geom, candidate.prim) < std::tie(best.inst, best.geom, best.prim);
 }
 
+// The SceneFilter of one query, if any, and the query's TraceableRay scale:
+// the walk runs on the traceable ray, the filter speaks the caller's units.
+struct QueryFilter {
+  const SceneFilter* filter = nullptr;
+  float t_scale = 1.0f;
+};
+
+// What a mesh structure's HitFilter carries: the query's filter and the ids
+// the structure does not know.
+struct MeshCandidates {
+  const QueryFilter* query;
+  GeometryId geom;
+  std::uint32_t instance_id;
+
+  static bool accept(const void* context, const Ray& ray, const Hit& candidate) {
+    const MeshCandidates& self = *static_cast<const MeshCandidates*>(context);
+    const float scale = self.query->t_scale;  // a power of two: the rescaling is exact
+    Ray caller = ray;
+    Hit hit = candidate;
+    if (scale != 1.0f) {
+      caller.dir = ray.dir / scale;
+      caller.tmin = ray.tmin * scale;
+      caller.tmax = ray.tmax * scale;
+      hit.t = candidate.t * scale;
+    }
+    hit.geom = self.geom;
+    hit.inst = self.instance_id;
+    const HitFilter& filter = self.query->filter->filter;
+    return filter.accept(filter.context, caller, hit);
+  }
+};
+
+inline bool filters_entry(const QueryFilter* query, const Scene::Committed::Entry& entry) {
+  return query != nullptr && (entry.filtered || query->filter->every_mesh);
+}
+
 inline Ray to_object_space(const Scene::Committed::Entry& entry, const Ray& ray, float tmax) {
   Ray local = ray;
   if (entry.transformed) {
@@ -33,7 +69,8 @@ inline Ray to_object_space(const Scene::Committed::Entry& entry, const Ray& ray,
 // Closest hit: lowers best (and tmax) to any preferred hit; returns whether it found one.
 // Any hit: returns true at the first hit.
 template <bvh::Query kQuery>
-bool trace(const Scene::Committed& scene, const Ray& ray, std::uint32_t mask, std::uint32_t instance_id, Hit& best);
+bool trace(const Scene::Committed& scene, const Ray& ray, std::uint32_t mask, std::uint32_t instance_id, Hit& best,
+           const QueryFilter* filter);
 
 template <bvh::Query kQuery>
 bool trace_user(const UserLevel& level, const Ray& ray, GeometryId geom, std::uint32_t instance_id, Hit& best) {
@@ -68,19 +105,28 @@ bool trace_user(const UserLevel& level, const Ray& ray, GeometryId geom, std::ui
 
 template <bvh::Query kQuery>
 bool trace_entry(const Scene::Committed::Entry& entry, const Ray& ray, float tmax, std::uint32_t mask,
-                 std::uint32_t instance_id, Hit& best) {
+                 std::uint32_t instance_id, Hit& best, const QueryFilter* filter) {
   if ((entry.mask & mask) == 0) return false;
   switch (entry.kind) {
     case EntryKind::mesh: {
       Ray clipped = ray;
       clipped.tmax = tmax;
+      const bool filtered = filters_entry(filter, entry);
+      const MeshCandidates candidates{filter, entry.geom, instance_id};
+      const HitFilter mesh_filter{&MeshCandidates::accept, &candidates};
       if constexpr (kQuery == bvh::Query::any) {
         std::uint8_t blocked = 0;
-        entry.mesh->occluded({&clipped, 1}, {&blocked, 1});
+        if (filtered)
+          entry.mesh->occluded_filtered({&clipped, 1}, {&blocked, 1}, mesh_filter);
+        else
+          entry.mesh->occluded({&clipped, 1}, {&blocked, 1});
         return blocked != 0;
       } else {
         Hit candidate;
-        entry.mesh->intersect({&clipped, 1}, {&candidate, 1});
+        if (filtered)
+          entry.mesh->intersect_filtered({&clipped, 1}, {&candidate, 1}, mesh_filter);
+        else
+          entry.mesh->intersect({&clipped, 1}, {&candidate, 1});
         if (!candidate.is_hit()) return false;
         candidate.geom = entry.geom;
         candidate.inst = instance_id;
@@ -97,20 +143,21 @@ bool trace_entry(const Scene::Committed::Entry& entry, const Ray& ray, float tma
     case EntryKind::instance: {
       const Ray local = to_object_space(entry, ray, tmax);
       if (is_degenerate_ray(local)) return false;
-      return trace<kQuery>(*entry.child, local, mask, entry.instance_id, best);
+      return trace<kQuery>(*entry.child, local, mask, entry.instance_id, best, filter);
     }
   }
   return false;
 }
 
 template <bvh::Query kQuery>
-bool trace(const Scene::Committed& scene, const Ray& ray, std::uint32_t mask, std::uint32_t instance_id, Hit& best) {
+bool trace(const Scene::Committed& scene, const Ray& ray, std::uint32_t mask, std::uint32_t instance_id, Hit& best,
+           const QueryFilter* filter) {
   Ray clipped = ray;
   clipped.tmax = std::min(ray.tmax, best.t);
   const auto trace_leaf = [&](std::uint32_t first, std::uint32_t count, float& tmax) {
     bool found = false;
     for (std::uint32_t i = first; i < first + count; ++i) {
-      if (!trace_entry<kQuery>(scene.entries[i], ray, tmax, mask, instance_id, best)) continue;
+      if (!trace_entry<kQuery>(scene.entries[i], ray, tmax, mask, instance_id, best, filter)) continue;
       if constexpr (kQuery == bvh::Query::any) return true;
       tmax = best.t;
       found = true;
@@ -128,21 +175,25 @@ bool trace(const Scene::Committed& scene, const Ray& ray, std::uint32_t mask, st
 
 // The whole query: the ray made traceable once (rtaccel::TraceableRay), so
 // that the top level's box tests see what the structures see.
-inline Hit intersect(const Scene::Committed& scene, const Ray& input, std::uint32_t mask) {
+inline Hit intersect(const Scene::Committed& scene, const Ray& input, std::uint32_t mask,
+                     const SceneFilter* filter = nullptr) {
   const TraceableRay traced(input);
   Hit best;
   if (is_degenerate_ray(traced.ray)) return best;
   best.t = std::numeric_limits<float>::infinity();
-  if (!trace<bvh::Query::closest>(scene, traced.ray, mask, kInvalidId, best)) return Hit{};
+  const QueryFilter query{filter, traced.t_scale};
+  if (!trace<bvh::Query::closest>(scene, traced.ray, mask, kInvalidId, best, filter ? &query : nullptr)) return Hit{};
   best.t = traced.to_caller_t(best.t);
   return best;
 }
 
-inline bool occluded(const Scene::Committed& scene, const Ray& input, std::uint32_t mask) {
+inline bool occluded(const Scene::Committed& scene, const Ray& input, std::uint32_t mask,
+                     const SceneFilter* filter = nullptr) {
   const TraceableRay traced(input);
   if (is_degenerate_ray(traced.ray)) return false;
   Hit best;
-  return trace<bvh::Query::any>(scene, traced.ray, mask, kInvalidId, best);
+  const QueryFilter query{filter, traced.t_scale};
+  return trace<bvh::Query::any>(scene, traced.ray, mask, kInvalidId, best, filter ? &query : nullptr);
 }
 
 }  // namespace rtaccel::scene_trace

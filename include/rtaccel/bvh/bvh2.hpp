@@ -8,6 +8,7 @@
 
 #include "rtaccel/bvh/node.hpp"
 #include "rtaccel/bvh/traverse.hpp"
+#include "rtaccel/hit_filter.hpp"
 #include "rtaccel/mesh.hpp"
 #include "rtaccel/triangle.hpp"
 
@@ -19,8 +20,9 @@ struct Bvh2 {
   std::vector<std::uint32_t> triangle_ids;     // leaf order -> triangle index in the mesh
 
   // Closest hit (Hit{} on a miss). NaN rays and rays with tmin > tmax miss.
-  template <class Test = WatertightTest, class Counters = NoTraversalCounters>
-  Hit intersect(const Ray& input, Counters&& counters = {}) const {
+  // A filter (rtaccel/hit_filter.hpp) sees each candidate first.
+  template <class Test = WatertightTest, class Counters = NoTraversalCounters, class Filter = AcceptEveryHit>
+  Hit intersect(const Ray& input, Counters&& counters = {}, const Filter& filter = {}) const {
     const TraceableRay traced(input);
     const Ray& ray = traced.ray;
     Hit hit;
@@ -33,7 +35,8 @@ struct Bvh2 {
           TriangleHit candidate;
           for (std::uint32_t i = first; i < first + count; ++i) {
             if (Test::intersect(triangles[i], test_ray, ray.tmin, tmax, candidate) &&
-              is_preferred_hit(candidate.t, triangle_ids[i], tmax, hit.prim)) {
+                is_preferred_hit(candidate.t, triangle_ids[i], tmax, hit.prim) &&
+                filter_accepts(filter, candidate.t, traced.t_scale, triangle_ids[i], candidate.u, candidate.v)) {
               tmax = candidate.t;
               hit = {candidate.t, triangle_ids[i], candidate.u, candidate.v};
               found = true;
@@ -47,8 +50,8 @@ struct Bvh2 {
   }
 
   // Any hit within [tmin, tmax]; stops at the first one found.
-  template <class Test = WatertightTest, class Counters = NoTraversalCounters>
-  bool occluded(const Ray& input, Counters&& counters = {}) const {
+  template <class Test = WatertightTest, class Counters = NoTraversalCounters, class Filter = AcceptEveryHit>
+  bool occluded(const Ray& input, Counters&& counters = {}, const Filter& filter = {}) const {
     const TraceableRay traced(input);
     const Ray& ray = traced.ray;
     if (is_degenerate_ray(ray)) return false;
@@ -58,7 +61,9 @@ struct Bvh2 {
         [&](std::uint32_t first, std::uint32_t count, float& tmax) {
           TriangleHit candidate;
           for (std::uint32_t i = first; i < first + count; ++i)
-            if (Test::intersect(triangles[i], test_ray, ray.tmin, tmax, candidate)) return true;
+            if (Test::intersect(triangles[i], test_ray, ray.tmin, tmax, candidate) &&
+                filter_accepts(filter, candidate.t, traced.t_scale, triangle_ids[i], candidate.u, candidate.v))
+              return true;
           return false;
         },
         counters);

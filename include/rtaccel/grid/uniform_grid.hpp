@@ -11,6 +11,7 @@
 
 #include "rtaccel/accelerator.hpp"
 #include "rtaccel/bvh/traverse.hpp"  // NoTraversalCounters, TraversalCounters
+#include "rtaccel/hit_filter.hpp"
 #include "rtaccel/ray_box.hpp"
 #include "rtaccel/triangle.hpp"
 
@@ -34,8 +35,8 @@ struct UniformGrid {
     return std::size_t(cells_per_axis[0]) * std::size_t(cells_per_axis[1]) * std::size_t(cells_per_axis[2]);
   }
 
-  template <class Test = WatertightTest, class Counters = NoTraversalCounters>
-  Hit intersect(const Ray& input, Counters&& counters = {}) const {
+  template <class Test = WatertightTest, class Counters = NoTraversalCounters, class Filter = AcceptEveryHit>
+  Hit intersect(const Ray& input, Counters&& counters = {}, const Filter& filter = {}) const {
     const TraceableRay traced(input);
     const Ray& ray = traced.ray;
     Hit hit;
@@ -45,7 +46,8 @@ struct UniformGrid {
       for (std::uint32_t r = begin; r < end; ++r) {
         const std::uint32_t i = references[r];
         if (Test::intersect(triangles[i], test_ray, ray.tmin, tmax, candidate) &&
-              is_preferred_hit(candidate.t, triangle_ids[i], tmax, hit.prim)) {
+            is_preferred_hit(candidate.t, triangle_ids[i], tmax, hit.prim) &&
+            filter_accepts(filter, candidate.t, traced.t_scale, triangle_ids[i], candidate.u, candidate.v)) {
           tmax = candidate.t;
           hit = {candidate.t, triangle_ids[i], candidate.u, candidate.v};
         }
@@ -56,17 +58,20 @@ struct UniformGrid {
     return hit;
   }
 
-  template <class Test = WatertightTest, class Counters = NoTraversalCounters>
-  bool occluded(const Ray& input, Counters&& counters = {}) const {
+  template <class Test = WatertightTest, class Counters = NoTraversalCounters, class Filter = AcceptEveryHit>
+  bool occluded(const Ray& input, Counters&& counters = {}, const Filter& filter = {}) const {
     const TraceableRay traced(input);
     const Ray& ray = traced.ray;
     bool found = false;
     const typename Test::RayData test_ray(ray);
     walk_cells(ray, counters, [&](std::uint32_t begin, std::uint32_t end, float& tmax) {
       TriangleHit candidate;
-      for (std::uint32_t r = begin; r < end; ++r)
-        if (Test::intersect(triangles[references[r]], test_ray, ray.tmin, tmax, candidate))
+      for (std::uint32_t r = begin; r < end; ++r) {
+        const std::uint32_t i = references[r];
+        if (Test::intersect(triangles[i], test_ray, ray.tmin, tmax, candidate) &&
+            filter_accepts(filter, candidate.t, traced.t_scale, triangle_ids[i], candidate.u, candidate.v))
           return found = true;
+      }
       return false;
     });
     return found;

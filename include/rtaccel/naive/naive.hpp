@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "rtaccel/bvh/traverse.hpp"  // traversal counters
+#include "rtaccel/hit_filter.hpp"
 #include "rtaccel/mesh.hpp"
 #include "rtaccel/triangle.hpp"
 
@@ -17,8 +18,8 @@ struct TriangleList {
 
   static TriangleList build(const TriangleMesh& mesh);
 
-  template <class Test = WatertightTest, class Counters = bvh::NoTraversalCounters>
-  Hit intersect(const Ray& input, Counters&& counters = {}) const {
+  template <class Test = WatertightTest, class Counters = bvh::NoTraversalCounters, class Filter = AcceptEveryHit>
+  Hit intersect(const Ray& input, Counters&& counters = {}, const Filter& filter = {}) const {
     const TraceableRay traced(input);
     const Ray& ray = traced.ray;
     Hit hit;
@@ -29,7 +30,8 @@ struct TriangleList {
     TriangleHit candidate;
     for (std::size_t i = 0; i < triangles.size(); ++i) {
       if (Test::intersect(triangles[i], test_ray, ray.tmin, tmax, candidate) &&
-              is_preferred_hit(candidate.t, triangle_ids[i], tmax, hit.prim)) {
+          is_preferred_hit(candidate.t, triangle_ids[i], tmax, hit.prim) &&
+          filter_accepts(filter, candidate.t, traced.t_scale, triangle_ids[i], candidate.u, candidate.v)) {
         tmax = candidate.t;
         hit = {candidate.t, triangle_ids[i], candidate.u, candidate.v};
       }
@@ -38,15 +40,19 @@ struct TriangleList {
     return hit;
   }
 
-  template <class Test = WatertightTest>
-  bool occluded(const Ray& input) const {
+  template <class Test = WatertightTest, class Counters = bvh::NoTraversalCounters, class Filter = AcceptEveryHit>
+  bool occluded(const Ray& input, Counters&& counters = {}, const Filter& filter = {}) const {
     const TraceableRay traced(input);
     const Ray& ray = traced.ray;
     if (is_degenerate_ray(ray)) return false;
     const typename Test::RayData test_ray(ray);
     TriangleHit candidate;
-    for (const TriangleVertices& triangle : triangles)
-      if (Test::intersect(triangle, test_ray, ray.tmin, ray.tmax, candidate)) return true;
+    for (std::size_t i = 0; i < triangles.size(); ++i) {
+      counters.test_triangles(1);
+      if (Test::intersect(triangles[i], test_ray, ray.tmin, ray.tmax, candidate) &&
+          filter_accepts(filter, candidate.t, traced.t_scale, triangle_ids[i], candidate.u, candidate.v))
+        return true;
+    }
     return false;
   }
 };
