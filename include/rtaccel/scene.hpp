@@ -120,7 +120,7 @@ struct RebuildPolicy {
   // refit_or_rebuild: refit, then rebuild where the refitted SAH cost exceeds
   // this factor times the cost right after the last build. See
   // docs/scenes.md for the measurement behind the default.
-  double max_sah_growth = 1.5;
+  double max_sah_growth = 1.1;
 };
 
 struct SceneOptions {
