@@ -17,6 +17,7 @@ add_library(rtaccel_embree3 SHARED
   transform.cpp
   scene.cpp
   scene_build.cpp
+  user_geometry.cpp
   ray_queries.cpp
   ray_streams.cpp
   interpolate.cpp

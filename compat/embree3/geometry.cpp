@@ -8,7 +8,8 @@
 namespace rtaccel::embree3 {
 
 bool is_supported_type(RTCGeometryType type) {
-  return type == RTC_GEOMETRY_TYPE_TRIANGLE || type == RTC_GEOMETRY_TYPE_QUAD || type == RTC_GEOMETRY_TYPE_INSTANCE;
+  return type == RTC_GEOMETRY_TYPE_TRIANGLE || type == RTC_GEOMETRY_TYPE_QUAD || type == RTC_GEOMETRY_TYPE_INSTANCE ||
+         type == RTC_GEOMETRY_TYPE_USER;
 }
 
 bool is_known_type(RTCGeometryType type) {

@@ -1,5 +1,5 @@
-// RTCGeometry: the state an application sets on a geometry. Triangle, quad
-// and instance geometries are implemented; every other type Embree declares
+// RTCGeometry: the state an application sets on a geometry. Triangle, quad,
+// user and instance geometries are implemented; every other type Embree declares
 // can be created (so ids, user data and reference counts behave), but any
 // operation that needs its implementation fails with INVALID_OPERATION.
 #pragma once
@@ -50,6 +50,13 @@ struct Geometry final : RefCounted {
   RTCFilterFunctionN intersect_filter = nullptr;
   RTCFilterFunctionN occluded_filter = nullptr;
   std::atomic<bool> enabled{true};
+
+  // User geometry (rtcSetGeometryUserPrimitiveCount and the three callbacks).
+  unsigned user_primitive_count = 0;
+  RTCBoundsFunction bounds_function = nullptr;
+  void* bounds_user_data = nullptr;
+  RTCIntersectFunctionN intersect_function = nullptr;
+  RTCOccludedFunctionN occluded_function = nullptr;
 
   // Instances.
   Ref<Scene> instanced_scene;

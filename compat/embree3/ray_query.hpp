@@ -40,11 +40,13 @@ inline Ray geometric_ray(const RTCRay& r) {
 inline bool intersect_ray(const SceneAccel& accel, RTCIntersectContext* context, RTCRayHit& rayhit) {
   const Ray ray = geometric_ray(rayhit.ray);
   if (is_degenerate_ray(ray)) return false;
-  RayQuery q{context, accel.context_filter, rayhit.ray.mask, rayhit.ray.time, rayhit.ray.id, rayhit.ray.flags};
-  float tfar = ray.tmax;
-  if (!trace_scene<bvh::Query::closest>(accel, ray, tfar, q)) return false;
-  rayhit.ray.tfar = tfar;
-  rayhit.hit = q.hit;
+  RayQuery q(context, accel.context_filter, rayhit.ray);
+  const Hit hit = trace_scene<true>(accel, ray, q);
+  if (!hit.is_hit()) return false;
+  const CoreGeometryInfo* info = accel.geometry_of(hit.geom, hit.inst);
+  if (!info) return false;
+  rayhit.ray.tfar = hit.t;
+  rayhit.hit = q.has_stash_for(hit) ? q.stash_hit : make_hit(*info, hit);
   return true;
 }
 
@@ -52,9 +54,8 @@ inline bool intersect_ray(const SceneAccel& accel, RTCIntersectContext* context,
 inline bool occluded_ray(const SceneAccel& accel, RTCIntersectContext* context, RTCRay& r) {
   const Ray ray = geometric_ray(r);
   if (is_degenerate_ray(ray)) return false;
-  RayQuery q{context, accel.context_filter, r.mask, r.time, r.id, r.flags};
-  float tfar = ray.tmax;
-  if (!trace_scene<bvh::Query::any>(accel, ray, tfar, q)) return false;
+  RayQuery q(context, accel.context_filter, r);
+  if (!trace_scene<false>(accel, ray, q).is_hit()) return false;
   r.tfar = -std::numeric_limits<float>::infinity();
   return true;
 }

@@ -16,42 +16,17 @@ const SceneAccel& committed_accel(const Scene& scene) {
 
 void Scene::commit() {
   std::lock_guard lock(mutex);
-  bool changed = attachments_changed || !accel;
-  bool mesh_topology = attachments_changed || !accel;
-  bool mesh_vertices = false;
-  bool refit_allowed = (flags & RTC_SCENE_FLAG_DYNAMIC) != 0;
-  committed.resize(geometries.size());
-  for (std::size_t id = 0; id < geometries.size(); ++id) {
-    const Geometry* g = geometries[id].get();
-    const CommittedGeometry& seen = committed[id];
-    if (g != seen.geometry) {
-      changed = mesh_topology = true;
-      continue;
-    }
-    if (!g || g->version == seen.version) continue;
-    changed = true;
-    if (g->type == RTC_GEOMETRY_TYPE_INSTANCE) continue;  // the instance level is rebuilt on every commit
-    if (g->topology_version != seen.topology_version) mesh_topology = true;
-    else mesh_vertices = true;
-    refit_allowed = refit_allowed || g->quality == RTC_BUILD_QUALITY_REFIT;
+  bool changed = attachments_changed || !accel || core_quality != quality;
+  for (std::size_t id = 0; id < std::max(geometries.size(), core_slots.size()) && !changed; ++id) {
+    const Geometry* g = id < geometries.size() ? geometries[id].get() : nullptr;
+    const CoreSlot* seen = id < core_slots.size() ? &core_slots[id] : nullptr;
+    if (g != (seen ? seen->geometry : nullptr)) changed = true;
+    else if (g && g->version != seen->version) changed = true;
+    // An instanced scene may have been committed again since.
+    else if (g && g->type == RTC_GEOMETRY_TYPE_INSTANCE && instanceable(*g) != seen->instanced_accel) changed = true;
   }
-  // An instanced scene may have been committed again since.
-  if (!changed && accel)
-    for (const InstanceInfo& instance : accel->instances)
-      if (const Geometry* g = geometries[instance.geom_id].get();
-          g && g->instanced_scene && g->instanced_scene->accel != instance.child)
-        changed = true;
   if (!changed) return;
-
-  TriangleUpdate update = TriangleUpdate::keep;
-  if (mesh_topology) update = TriangleUpdate::rebuild;
-  else if (mesh_vertices)
-    update = refit_allowed && accel && accel->triangles ? TriangleUpdate::refit : TriangleUpdate::rebuild;
-  accel = build_scene_accel(*this, accel.get(), update);
-  for (std::size_t id = 0; id < geometries.size(); ++id) {
-    const Geometry* g = geometries[id].get();
-    committed[id] = g ? CommittedGeometry{g, g->version, g->topology_version} : CommittedGeometry{};
-  }
+  accel = commit_core_scene(*this);
   attachments_changed = false;
 }
 

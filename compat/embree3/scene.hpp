@@ -12,56 +12,30 @@
 
 #include "geometry.hpp"
 #include "ref_counted.hpp"
-#include "rtaccel/bvh/bvh2.hpp"
+#include "rtaccel/scene.hpp"
 #include "transform.hpp"
 
 namespace rtaccel::embree3 {
 
-// Which geometry primitive a BVH triangle came from. A quad v0 v1 v2 v3 is
-// Embree's triangle pair (v0, v1, v3) and (v2, v3, v1); on the second one the
-// quad's (u, v) is (1 - u', 1 - v') of the triangle's barycentrics.
-struct TrianglePrim {
-  std::uint32_t geom_id;
-  std::uint32_t prim_id;
-  std::uint32_t quad_half;  // 0: a triangle; 1, 2: first or second half of a quad
-};
-
-// What a query needs of a geometry, copied at commit so that a later change
-// without a new commit cannot pull data from under a running query.
-struct GeometryInfo {
-  unsigned mask = 0xFFFFFFFFu;
+// What a query needs of one geometry of the core scene (by its core id),
+// copied at commit so that a later change without a new commit cannot pull
+// data from under a running query.
+struct CoreGeometryInfo {
+  unsigned embree_id = RTC_INVALID_GEOMETRY_ID;
+  RTCGeometryType type = RTC_GEOMETRY_TYPE_TRIANGLE;
   RTCFilterFunctionN intersect_filter = nullptr;
   RTCFilterFunctionN occluded_filter = nullptr;
   void* user_data = nullptr;
+  // Triangles and quads: the buffers a hit's Ng is computed from.
+  BufferView index, vertex;
+  // User geometry.
+  RTCIntersectFunctionN user_intersect = nullptr;
+  RTCOccludedFunctionN user_occluded = nullptr;
 };
 
-struct SceneAccel;
-
-struct InstanceInfo {
-  std::uint32_t geom_id;
-  unsigned mask;
-  Affine3 world_to_local;
-  std::shared_ptr<const SceneAccel> child;  // the instanced scene as last committed
-  Aabb bounds;                              // world space
-};
-
-// The triangles and quads of all enabled geometries, in one BVH.
-struct TriangleLevel {
-  bvh::Bvh2 bvh;
-  std::vector<TrianglePrim> leaf_prims;  // in the BVH's leaf order
-  // Triangles validation left out (degenerate, index out of range, not
-  // finite): a refit stays exact only while every one of them stays invalid.
-  std::vector<TrianglePrim> dropped;
-  // Sum of the node boxes' areas when built: refits that let it grow past
-  // kRefitAreaGrowth times this rebuild instead (boxes of moved triangles
-  // overlap more and more, and traversal slows down).
-  double built_node_area = 0;
-  // Exact box of the kept triangles' corners (node boxes may be padded by the
-  // builder, and rtcGetSceneBounds must report the geometry's own bounds).
-  Aabb bounds;
-};
-inline constexpr double kRefitAreaGrowth = 2.0;
-
+// One commit of an RTCScene. The geometry lives in the core rtaccel::Scene
+// (bvh8 per mesh, a top level over meshes, user geometries and instances);
+// this is what the layer adds to translate its hits into Embree's.
 struct SceneAccel {
   explicit SceneAccel(Device& device_) : device(&device_) {}
   ~SceneAccel();
@@ -69,21 +43,28 @@ struct SceneAccel {
   SceneAccel& operator=(const SceneAccel&) = delete;
 
   Ref<Device> device;
-  // Shared with the next commit when no triangle geometry changed.
-  std::shared_ptr<const TriangleLevel> triangles;
-  std::vector<GeometryInfo> geometries;  // by geometry id
-  // Enabled instances, with a BVH over their world boxes.
-  std::vector<bvh::Bvh2Node> instance_nodes;
-  std::vector<InstanceInfo> instances;  // in leaf order
+  std::shared_ptr<const rtaccel::Scene> core;  // the scene's core scene, as this commit left it
+  std::vector<CoreGeometryInfo> geometries;    // by core geometry id
+  // By the instance's Embree id (the core instance id): the instanced scene's
+  // commit at this commit, whose geometries a hit through it names.
+  std::vector<std::shared_ptr<const SceneAccel>> instanced;
   Aabb bounds;
+  bool has_instances = false;
+  bool has_filters = false;     // a filter function here or in an instanced scene
   bool context_filter = false;  // RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION
   std::ptrdiff_t bytes = 0;     // reported to the memory monitor
+
+  // The geometry a core hit names (through instance `inst`, or this scene's own).
+  const CoreGeometryInfo* geometry_of(std::uint32_t geom, std::uint32_t inst) const;
 };
 
-// What the last commit saw of one geometry id.
-struct CommittedGeometry {
+// What the last commit did with one Embree geometry id.
+struct CoreSlot {
   const Geometry* geometry = nullptr;
   std::uint64_t version = 0, topology_version = 0;
+  std::uint32_t core_id = kInvalidId;            // in the core scene; kInvalidId: not there
+  const SceneAccel* instanced_accel = nullptr;   // instances: the child's commit last seen
+  const rtaccel::Scene* instanced_core = nullptr;
 };
 
 struct Scene final : RefCounted {
@@ -98,7 +79,11 @@ struct Scene final : RefCounted {
   std::vector<Ref<Geometry>> geometries;   // by id; empty where free
   std::set<unsigned> free_ids;             // below geometries.size(); the lowest is reused first
   bool attachments_changed = true;         // since the last commit
-  std::vector<CommittedGeometry> committed;  // by id, as the last commit saw them
+  // The core scene and what each Embree id became in it; made again when
+  // the scene's build quality changes.
+  std::shared_ptr<rtaccel::Scene> core;
+  RTCBuildQuality core_quality = RTC_BUILD_QUALITY_MEDIUM;
+  std::vector<CoreSlot> core_slots;  // by Embree id
 
   // Written by commit, read by queries (which Embree forbids during a commit).
   std::shared_ptr<const SceneAccel> accel;
@@ -114,11 +99,15 @@ inline RTCScene to_handle(Scene* scene) { return reinterpret_cast<RTCScene>(scen
 // never committed.
 const SceneAccel& committed_accel(const Scene& scene);
 
-enum class TriangleUpdate { keep, refit, rebuild };
+// Brings the core scene up to date with the scene's geometries and commits
+// it (the caller holds scene.mutex): new and re-bound geometries are added,
+// moved vertices refit or rebuild by the scene's flags and the geometries'
+// quality, instances follow their transforms and instanced scenes.
+std::shared_ptr<const SceneAccel> commit_core_scene(Scene& scene);
 
-// Builds the structure from the scene's current geometries (the caller holds
-// scene.mutex). The triangle level of `previous` (may be null) is reused or
-// refitted as `update` says; a refit that meets a non-finite vertex rebuilds.
-std::shared_ptr<const SceneAccel> build_scene_accel(Scene& scene, const SceneAccel* previous, TriangleUpdate update);
+// The commit an instance geometry can place: a committed, non-empty scene
+// without instances of its own (one level, as RTC_MAX_INSTANCE_LEVEL_COUNT 1
+// allows); null for anything else, which the instance then does not place.
+const SceneAccel* instanceable(const Geometry& g);
 
 }  // namespace rtaccel::embree3

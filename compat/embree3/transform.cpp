@@ -7,44 +7,6 @@
 
 namespace rtaccel::embree3 {
 
-Affine3 inverse(const Affine3& a) {
-  const auto& m = a.m;
-  double l[3][3];
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) l[r][c] = m[r][c];
-  // Adjugate over determinant.
-  double inv[3][3] = {
-      {l[1][1] * l[2][2] - l[1][2] * l[2][1], l[0][2] * l[2][1] - l[0][1] * l[2][2], l[0][1] * l[1][2] - l[0][2] * l[1][1]},
-      {l[1][2] * l[2][0] - l[1][0] * l[2][2], l[0][0] * l[2][2] - l[0][2] * l[2][0], l[0][2] * l[1][0] - l[0][0] * l[1][2]},
-      {l[1][0] * l[2][1] - l[1][1] * l[2][0], l[0][1] * l[2][0] - l[0][0] * l[2][1], l[0][0] * l[1][1] - l[0][1] * l[1][0]}};
-  const double det = l[0][0] * inv[0][0] + l[0][1] * inv[1][0] + l[0][2] * inv[2][0];
-  Affine3 result;
-  if (det == 0.0 || !std::isfinite(det)) {
-    for (auto& row : result.m)
-      for (float& x : row) x = std::numeric_limits<float>::quiet_NaN();
-    return result;
-  }
-  for (int r = 0; r < 3; ++r) {
-    double p = 0;
-    for (int c = 0; c < 3; ++c) {
-      inv[r][c] /= det;
-      result.m[r][c] = static_cast<float>(inv[r][c]);
-      p -= inv[r][c] * m[c][3];
-    }
-    result.m[r][3] = static_cast<float>(p);
-  }
-  return result;
-}
-
-Aabb transform_box(const Affine3& a, const Aabb& box) {
-  Aabb result;
-  if (box.is_empty()) return result;
-  for (int corner = 0; corner < 8; ++corner)
-    result.extend(a.point({(corner & 1) ? box.max.x : box.min.x, (corner & 2) ? box.max.y : box.min.y,
-                           (corner & 4) ? box.max.z : box.min.z}));
-  return result;
-}
-
 Affine3 read_transform(RTCFormat format, const void* data) {
   if (data == nullptr) fail(RTC_ERROR_INVALID_ARGUMENT, "transform: NULL matrix");
   const float* f = static_cast<const float*>(data);

@@ -23,12 +23,6 @@ struct Affine3 {
   }
 };
 
-// The inverse, in double precision; a singular matrix gives a matrix of NaNs,
-// whose rays then hit nothing.
-Affine3 inverse(const Affine3& a);
-// Box around the transformed corners of `box` (empty stays empty).
-Aabb transform_box(const Affine3& a, const Aabb& box);
-
 // Throws INVALID_OPERATION (as Embree does) for a format that is not one of Embree's three
 // transform formats (3x4 row major, 3x4 column major, 4x4 column major).
 Affine3 read_transform(RTCFormat format, const void* data);

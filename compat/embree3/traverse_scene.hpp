@@ -1,8 +1,8 @@
-// One ray through a committed scene: the triangle level, then the instance
-// level, whose leaves move the ray into the instance's space and recurse
-// (DESIGN.md, "Plan for what comes later"). Both run the inline Bvh2
-// traversal of rtaccel/bvh/traverse.hpp with leaf callbacks for masks,
-// filter callbacks and instances.
+// One ray through a committed scene: the core scene's query (its top level,
+// bvh8 per mesh, instances, user geometries), with this layer's part of
+// Embree's protocol around it: masks and ids as Embree names them, filter
+// functions through the core's SceneFilter, user geometry callbacks through
+// the core's UserGeometry, and the hit written as an RTCHit.
 //
 // The hit follows Embree's definitions (doc/src/api/RTCHit.md and the
 // triangle intersectors in kernels/geometry): u and v weight v1 and v2, so the
@@ -13,7 +13,8 @@
 
 #include <embree3/rtcore.h>
 
-#include "rtaccel/bvh/traverse.hpp"
+#include <cstring>
+
 #include "rtaccel/triangle.hpp"
 #include "scene.hpp"
 
@@ -21,29 +22,91 @@ namespace rtaccel::embree3 {
 
 // What the query needs beyond the geometric ray, and what it found.
 struct RayQuery {
-  RTCIntersectContext* context;  // never null; instID[] is the instance stack
+  RayQuery(RTCIntersectContext* context_, bool context_filter_, const RTCRay& ray)
+      : context(context_), context_filter(context_filter_), mask(ray.mask), time(ray.time), id(ray.id),
+        flags(ray.flags) {}
+
+  RTCIntersectContext* context;  // never null; instID[0] is the instance a callback runs in
   bool context_filter;           // the top scene's RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION
   unsigned mask;
   float time;
   unsigned id, flags;
-  unsigned level = 0;  // instances entered
-  RTCHit hit{};
+  const SceneAccel* scene = nullptr;  // the top scene
+  bool closest = true;
+  // The user geometry whose callback runs (rtcFilterIntersection finds its filters here).
+  const CoreGeometryInfo* user_geometry = nullptr;
+  // The last candidate a filter or a user callback accepted, keyed by
+  // (prim, geom, inst) of the core hit, with the RTCHit it left.
+  bool stashed = false;
+  Hit stash_key;
+  RTCHit stash_hit{};
+
+  void stash(const Hit& key, const RTCHit& hit) {
+    stashed = true;
+    stash_key = key;
+    stash_hit = hit;
+  }
+  bool has_stash_for(const Hit& hit) const {
+    return stashed && stash_key.prim == hit.prim && stash_key.geom == hit.geom && stash_key.inst == hit.inst;
+  }
 };
 
-inline RTCHit make_hit(const TriangleVertices& tri, const TrianglePrim& prim, const TriangleHit& th, const RayQuery& q) {
-  // cross(v2 - v0, v0 - v1) = cross(v1 - v0, v2 - v0), in the operand order
-  // of Embree's intersectors, so that even the signs of zero components agree.
-  const Vec3f ng = cross(tri.v2 - tri.v0, tri.v0 - tri.v1);
-  RTCHit hit;
-  hit.Ng_x = ng.x;
-  hit.Ng_y = ng.y;
-  hit.Ng_z = ng.z;
-  hit.u = prim.quad_half == 2 ? 1.0f - th.u : th.u;
-  hit.v = prim.quad_half == 2 ? 1.0f - th.v : th.v;
-  hit.primID = prim.prim_id;
-  hit.geomID = prim.geom_id;
-  for (unsigned l = 0; l < RTC_MAX_INSTANCE_LEVEL_COUNT; ++l)
-    hit.instID[l] = l < q.level ? q.context->instID[l] : RTC_INVALID_GEOMETRY_ID;
+inline unsigned embree_instance_id(std::uint32_t core_inst) {
+  return core_inst == kInvalidId ? RTC_INVALID_GEOMETRY_ID : core_inst;
+}
+
+// Sets context->instID[0] while a callback runs inside an instance.
+class InstanceScope {
+ public:
+  InstanceScope(RTCIntersectContext* context, std::uint32_t core_inst)
+      : context_(context), saved_(context->instID[0]) {
+    context_->instID[0] = embree_instance_id(core_inst);
+  }
+  ~InstanceScope() { context_->instID[0] = saved_; }
+  InstanceScope(const InstanceScope&) = delete;
+  InstanceScope& operator=(const InstanceScope&) = delete;
+
+ private:
+  RTCIntersectContext* context_;
+  unsigned saved_;
+};
+
+inline std::uint32_t read_index(const BufferView& view, std::size_t prim, int corner) {
+  std::uint32_t index;
+  std::memcpy(&index, view.element(prim) + 4 * corner, sizeof index);
+  return index;
+}
+
+// Embree's quad split: (v0, v1, v3) and (v2, v3, v1).
+inline constexpr int kQuadCorners[2][3] = {{0, 1, 3}, {2, 3, 1}};
+
+// The RTCHit of a core hit on geometry `info`: Embree's primitive id, its u
+// and v, and Ng from the geometry's vertices.
+inline RTCHit make_hit(const CoreGeometryInfo& info, const Hit& core_hit) {
+  RTCHit hit{};
+  const bool quad = info.type == RTC_GEOMETRY_TYPE_QUAD;
+  const bool second_half = quad && core_hit.prim % 2 == 1;
+  hit.u = second_half ? 1.0f - core_hit.u : core_hit.u;
+  hit.v = second_half ? 1.0f - core_hit.v : core_hit.v;
+  hit.primID = quad ? core_hit.prim / 2 : core_hit.prim;
+  hit.geomID = info.embree_id;
+  for (unsigned l = 0; l < RTC_MAX_INSTANCE_LEVEL_COUNT; ++l) hit.instID[l] = RTC_INVALID_GEOMETRY_ID;
+  hit.instID[0] = embree_instance_id(core_hit.inst);
+  if (info.type == RTC_GEOMETRY_TYPE_TRIANGLE || quad) {
+    Vec3f v[3];
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t index = read_index(info.index, hit.primID, quad ? kQuadCorners[second_half][c] : c);
+      float xyz[3];
+      std::memcpy(xyz, info.vertex.element(index), sizeof xyz);
+      v[c] = {xyz[0], xyz[1], xyz[2]};
+    }
+    // cross(v2 - v0, v0 - v1) = cross(v1 - v0, v2 - v0), in the operand order
+    // of Embree's intersectors, so that even the signs of zero components agree.
+    const Vec3f ng = cross(v[2] - v[0], v[0] - v[1]);
+    hit.Ng_x = ng.x;
+    hit.Ng_y = ng.y;
+    hit.Ng_z = ng.z;
+  }
   return hit;
 }
 
@@ -65,7 +128,7 @@ inline bool run_filters(RTCFilterFunctionN geometry_filter, void* user_data, Ray
     geometry_filter(&args);
     if (valid == 0) return false;
   }
-  if (q.context->filter) {
+  if (q.context_filter && q.context->filter) {
     q.context->filter(&args);
     if (valid == 0) return false;
   }
@@ -73,64 +136,56 @@ inline bool run_filters(RTCFilterFunctionN geometry_filter, void* user_data, Ray
   return true;
 }
 
-// Closest (or any) accepted hit of `ray` with t in [ray.tmin, tfar]; lowers
-// tfar to it and leaves it in q.hit.
-template <bvh::Query kQuery>
-bool trace_scene(const SceneAccel& accel, const Ray& ray, float& tfar, RayQuery& q) {
-  constexpr bool kClosest = kQuery == bvh::Query::closest;
-  bool found = false;
-  const TriangleLevel& level = *accel.triangles;
-  if (!level.bvh.nodes.empty()) {
-    Ray r = ray;
-    r.tmax = tfar;
-    const WatertightTest::RayData test_ray(r);
-    found = bvh::traverse<kQuery>(level.bvh.nodes, r, [&](std::uint32_t first, std::uint32_t count, float& tmax) {
-      bool leaf_hit = false;
-      for (std::uint32_t i = first; i < first + count; ++i) {
-        const TrianglePrim& prim = level.leaf_prims[i];
-        const GeometryInfo& info = accel.geometries[prim.geom_id];
-        if ((info.mask & q.mask) == 0) continue;
-        TriangleHit th;
-        if (!WatertightTest::intersect(level.bvh.triangles[i], test_ray, r.tmin, tmax, th)) continue;
-        RTCHit hit = make_hit(level.bvh.triangles[i], prim, th, q);
-        const RTCFilterFunctionN filter = kClosest ? info.intersect_filter : info.occluded_filter;
-        if ((filter || (q.context_filter && q.context->filter)) && !run_filters(filter, info.user_data, q, r, th.t, hit))
-          continue;
-        tmax = tfar = th.t;
-        q.hit = hit;
-        leaf_hit = true;
-        if constexpr (!kClosest) return true;
-      }
-      return leaf_hit;
-    });
-    if (found && !kClosest) return true;
+// The core's SceneFilter callback: a triangle candidate through the
+// geometry's filter and the context's.
+inline bool accept_candidate(const void* context, const Ray& ray, const Hit& candidate) {
+  RayQuery& q = *static_cast<RayQuery*>(const_cast<void*>(context));
+  const CoreGeometryInfo* info = q.scene->geometry_of(candidate.geom, candidate.inst);
+  if (!info) return true;
+  const RTCFilterFunctionN filter = q.closest ? info->intersect_filter : info->occluded_filter;
+  if (!filter && !(q.context_filter && q.context->filter)) return true;
+  RTCHit hit = make_hit(*info, candidate);
+  const InstanceScope inside(q.context, candidate.inst);
+  if (!run_filters(filter, info->user_data, q, ray, candidate.t, hit)) return false;
+  q.stash(candidate, hit);
+  return true;
+}
+
+// The query a user geometry's core callbacks belong to (user_geometry.cpp):
+// set for the duration of each ray query on the calling thread.
+RayQuery*& current_query();
+
+class CurrentQuery {
+ public:
+  explicit CurrentQuery(RayQuery& query) : saved_(current_query()) { current_query() = &query; }
+  ~CurrentQuery() { current_query() = saved_; }
+  CurrentQuery(const CurrentQuery&) = delete;
+  CurrentQuery& operator=(const CurrentQuery&) = delete;
+
+ private:
+  RayQuery* saved_;  // a callback may trace rays itself
+};
+
+// Closest (or any) accepted hit of `ray` in the scene; the core hit, or a miss.
+template <bool kClosest>
+Hit trace_scene(const SceneAccel& accel, const Ray& ray, RayQuery& q) {
+  q.scene = &accel;
+  q.closest = kClosest;
+  const CurrentQuery current(q);
+  const rtaccel::Scene& core = *accel.core;
+  const bool filtering = accel.has_filters || (q.context_filter && q.context->filter);
+  if constexpr (kClosest) {
+    if (!filtering) return core.intersect(ray, q.mask);
+    return core.intersect(ray, q.mask, SceneFilter{{&accept_candidate, &q}, q.context_filter && q.context->filter});
+  } else {
+    const bool blocked = filtering ? core.occluded(ray, q.mask,
+                                                   SceneFilter{{&accept_candidate, &q},
+                                                               q.context_filter && q.context->filter != nullptr})
+                                   : core.occluded(ray, q.mask);
+    Hit hit;
+    if (blocked) hit.prim = 0;  // any primitive: only "occluded" is reported
+    return hit;
   }
-  if (accel.instance_nodes.empty() || q.level >= RTC_MAX_INSTANCE_LEVEL_COUNT) return found;
-  Ray r = ray;
-  r.tmax = tfar;
-  found |= bvh::traverse<kQuery>(accel.instance_nodes, r, [&](std::uint32_t first, std::uint32_t count, float& tmax) {
-    bool leaf_hit = false;
-    for (std::uint32_t i = first; i < first + count; ++i) {
-      const InstanceInfo& instance = accel.instances[i];
-      if ((instance.mask & q.mask) == 0) continue;
-      Ray local;
-      local.org = instance.world_to_local.point(ray.org);
-      local.dir = instance.world_to_local.vector(ray.dir);
-      local.tmin = ray.tmin;
-      local.tmax = tmax;
-      if (is_degenerate_ray(local)) continue;
-      q.context->instID[q.level++] = instance.geom_id;
-      float t = tmax;
-      const bool hit = trace_scene<kQuery>(*instance.child, local, t, q);
-      q.context->instID[--q.level] = RTC_INVALID_GEOMETRY_ID;
-      if (!hit) continue;
-      tmax = tfar = t;
-      leaf_hit = true;
-      if constexpr (!kClosest) return true;
-    }
-    return leaf_hit;
-  });
-  return found;
 }
 
 }  // namespace rtaccel::embree3

@@ -57,18 +57,6 @@ void unsupported_without_device(const char* feature) {
 // Curves and points.
 RTC_API void rtcSetGeometryMaxRadiusScale(RTCGeometry g, float) { unsupported_on_geometry(g, "curve and point geometry (rtcSetGeometryMaxRadiusScale)"); }
 
-// User geometry.
-RTC_API void rtcSetGeometryUserPrimitiveCount(RTCGeometry g, unsigned int) { unsupported_on_geometry(g, "user geometry (rtcSetGeometryUserPrimitiveCount)"); }
-RTC_API void rtcSetGeometryBoundsFunction(RTCGeometry g, RTCBoundsFunction, void*) { unsupported_on_geometry(g, "user geometry (rtcSetGeometryBoundsFunction)"); }
-RTC_API void rtcSetGeometryIntersectFunction(RTCGeometry g, RTCIntersectFunctionN) { unsupported_on_geometry(g, "user geometry (rtcSetGeometryIntersectFunction)"); }
-RTC_API void rtcSetGeometryOccludedFunction(RTCGeometry g, RTCOccludedFunctionN) { unsupported_on_geometry(g, "user geometry (rtcSetGeometryOccludedFunction)"); }
-RTC_API void rtcFilterIntersection(const struct RTCIntersectFunctionNArguments*, const struct RTCFilterFunctionNArguments*) {
-  unsupported_without_device("user geometry (rtcFilterIntersection)");
-}
-RTC_API void rtcFilterOcclusion(const struct RTCOccludedFunctionNArguments*, const struct RTCFilterFunctionNArguments*) {
-  unsupported_without_device("user geometry (rtcFilterOcclusion)");
-}
-
 // Subdivision surfaces and their topology.
 RTC_API void rtcSetGeometryTessellationRate(RTCGeometry g, float) { unsupported_on_geometry(g, "subdivision and curve tessellation (rtcSetGeometryTessellationRate)"); }
 RTC_API void rtcSetGeometryTopologyCount(RTCGeometry g, unsigned int) { unsupported_on_geometry(g, "subdivision geometry (rtcSetGeometryTopologyCount)"); }

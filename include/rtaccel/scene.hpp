@@ -93,8 +93,9 @@ struct UserGeometry {
   // The primitive's box; an empty or non-finite box leaves it out.
   std::function<Aabb(std::uint32_t primitive)> bounds;
   // The closest hit of `ray` on the primitive with ray.tmin <= t <= ray.tmax:
-  // returns true and fills hit.t, hit.u, hit.v (prim, geom and inst are the
-  // scene's to fill), or returns false.
+  // returns true and fills hit.t, hit.u, hit.v, or returns false. On entry
+  // hit.geom and hit.inst name this geometry and the instance the ray came
+  // through (kInvalidId for none); prim is the scene's to fill.
   std::function<bool(const Ray& ray, std::uint32_t primitive, Hit& hit)> intersect;
   // Whether the primitive blocks `ray` within [tmin, tmax]; when empty,
   // intersect answers it.
@@ -195,6 +196,8 @@ class Scene {
   AccelStats mesh_stats(GeometryId mesh) const;
   Aabb bounds() const;  // world box of the committed scene
   const SceneOptions& options() const;
+  // The policy for the commits that follow (the build options stay).
+  void set_rebuild_policy(const RebuildPolicy& policy);
 
   struct Committed;  // the immutable result of a commit
 

@@ -145,6 +145,10 @@ void Scene::remove(GeometryId geometry) {
 
 bool Scene::committed() const { return state_->committed != nullptr; }
 const SceneOptions& Scene::options() const { return state_->options; }
+void Scene::set_rebuild_policy(const RebuildPolicy& policy) {
+  if (!(policy.max_sah_growth >= 1.0)) throw InvalidOptions("rebuild policy: max_sah_growth must be at least 1");
+  state_->options.rebuild = policy;
+}
 
 void Scene::commit() {
   const auto start = std::chrono::steady_clock::now();

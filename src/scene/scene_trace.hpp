@@ -87,6 +87,8 @@ bool trace_user(const UserLevel& level, const Ray& ray, GeometryId geom, std::ui
           return true;
       } else {
         Hit candidate;
+        candidate.geom = geom;
+        candidate.inst = instance_id;
         if (!user.intersect(clipped, primitive, candidate)) continue;
         // A callback's answer outside the interval, or NaN, is no hit.
         if (!(candidate.t >= ray.tmin && candidate.t <= tmax)) continue;
