@@ -46,7 +46,7 @@ inline bool intersect_ray(const SceneAccel& accel, RTCIntersectContext* context,
   const CoreGeometryInfo* info = accel.geometry_of(hit.geom, hit.inst);
   if (!info) return false;
   rayhit.ray.tfar = hit.t;
-  rayhit.hit = q.has_stash_for(hit) ? q.stash_hit : make_hit(*info, hit);
+  rayhit.hit = q.has_stash_for(hit) ? q.stash_hit : make_hit(*info, hit, context);
   return true;
 }
 

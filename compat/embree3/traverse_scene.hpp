@@ -51,16 +51,19 @@ struct RayQuery {
   }
 };
 
-inline unsigned embree_instance_id(std::uint32_t core_inst) {
-  return core_inst == kInvalidId ? RTC_INVALID_GEOMETRY_ID : core_inst;
+// The instance stack a hit reports: the core instance it came through, or
+// else whatever the context holds (an application's own instancing pushes
+// its id there before tracing from a user geometry callback).
+inline unsigned embree_instance_id(std::uint32_t core_inst, const RTCIntersectContext* context) {
+  return core_inst == kInvalidId ? context->instID[0] : core_inst;
 }
 
-// Sets context->instID[0] while a callback runs inside an instance.
+// Sets context->instID[0] while a callback runs inside a core instance.
 class InstanceScope {
  public:
   InstanceScope(RTCIntersectContext* context, std::uint32_t core_inst)
       : context_(context), saved_(context->instID[0]) {
-    context_->instID[0] = embree_instance_id(core_inst);
+    context_->instID[0] = embree_instance_id(core_inst, context);
   }
   ~InstanceScope() { context_->instID[0] = saved_; }
   InstanceScope(const InstanceScope&) = delete;
@@ -82,7 +85,7 @@ inline constexpr int kQuadCorners[2][3] = {{0, 1, 3}, {2, 3, 1}};
 
 // The RTCHit of a core hit on geometry `info`: Embree's primitive id, its u
 // and v, and Ng from the geometry's vertices.
-inline RTCHit make_hit(const CoreGeometryInfo& info, const Hit& core_hit) {
+inline RTCHit make_hit(const CoreGeometryInfo& info, const Hit& core_hit, const RTCIntersectContext* context) {
   RTCHit hit{};
   const bool quad = info.type == RTC_GEOMETRY_TYPE_QUAD;
   const bool second_half = quad && core_hit.prim % 2 == 1;
@@ -91,7 +94,7 @@ inline RTCHit make_hit(const CoreGeometryInfo& info, const Hit& core_hit) {
   hit.primID = quad ? core_hit.prim / 2 : core_hit.prim;
   hit.geomID = info.embree_id;
   for (unsigned l = 0; l < RTC_MAX_INSTANCE_LEVEL_COUNT; ++l) hit.instID[l] = RTC_INVALID_GEOMETRY_ID;
-  hit.instID[0] = embree_instance_id(core_hit.inst);
+  hit.instID[0] = embree_instance_id(core_hit.inst, context);
   if (info.type == RTC_GEOMETRY_TYPE_TRIANGLE || quad) {
     Vec3f v[3];
     for (int c = 0; c < 3; ++c) {
@@ -144,7 +147,7 @@ inline bool accept_candidate(const void* context, const Ray& ray, const Hit& can
   if (!info) return true;
   const RTCFilterFunctionN filter = q.closest ? info->intersect_filter : info->occluded_filter;
   if (!filter && !(q.context_filter && q.context->filter)) return true;
-  RTCHit hit = make_hit(*info, candidate);
+  RTCHit hit = make_hit(*info, candidate, q.context);
   const InstanceScope inside(q.context, candidate.inst);
   if (!run_filters(filter, info->user_data, q, ray, candidate.t, hit)) return false;
   q.stash(candidate, hit);
