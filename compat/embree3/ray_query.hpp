@@ -43,10 +43,12 @@ inline bool intersect_ray(const SceneAccel& accel, RTCIntersectContext* context,
   RayQuery q(context, accel.context_filter, rayhit.ray);
   const Hit hit = trace_scene<true>(accel, ray, q);
   if (!hit.is_hit()) return false;
-  const CoreGeometryInfo* info = accel.geometry_of(hit.geom, hit.inst);
-  if (!info) return false;
+  const HitGeometry found = accel.geometry_of(hit);
+  if (!found.info) return false;
+  Hit local = hit;
+  local.prim = found.prim;
   rayhit.ray.tfar = hit.t;
-  rayhit.hit = q.has_stash_for(hit) ? q.stash_hit : make_hit(*info, hit, context);
+  rayhit.hit = q.has_stash_for(hit) ? q.stash_hit : make_hit(*found.info, local, context);
   return true;
 }
 

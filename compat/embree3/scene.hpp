@@ -33,6 +33,23 @@ struct CoreGeometryInfo {
   RTCOccludedFunctionN user_occluded = nullptr;
 };
 
+// A static mesh geometry inside the scene's merged core mesh: its triangles
+// are core triangles [first_triangle, first_triangle + count).
+struct MergedPart {
+  std::uint32_t first_triangle = 0;
+  CoreGeometryInfo info;
+  unsigned mask = 0xFFFFFFFFu;
+};
+
+// Where a core hit lands in Embree's terms: the geometry, the primitive's
+// core index within that geometry's own triangles, and the geometry's mask
+// where the core has not tested it (a merged part).
+struct HitGeometry {
+  const CoreGeometryInfo* info = nullptr;
+  std::uint32_t prim = 0;
+  unsigned mask = 0xFFFFFFFFu;
+};
+
 // One commit of an RTCScene. The geometry lives in the core rtaccel::Scene
 // (bvh8 per mesh, a top level over meshes, user geometries and instances);
 // this is what the layer adds to translate its hits into Embree's.
@@ -45,17 +62,23 @@ struct SceneAccel {
   Ref<Device> device;
   std::shared_ptr<const rtaccel::Scene> core;  // the scene's core scene, as this commit left it
   std::vector<CoreGeometryInfo> geometries;    // by core geometry id
+  std::uint32_t merged_core_id = kInvalidId;    // the merged static meshes' core mesh
+  std::vector<MergedPart> merged_parts;         // by first_triangle
   // By the instance's Embree id (the core instance id): the instanced scene's
   // commit at this commit, whose geometries a hit through it names.
   std::vector<std::shared_ptr<const SceneAccel>> instanced;
   Aabb bounds;
   bool has_instances = false;
-  bool has_filters = false;     // a filter function here or in an instanced scene
+  // Whether closest-hit / any-hit queries need the core's candidate
+  // callback: a filter function, or masks inside the merged mesh, here or
+  // in an instanced scene.
+  bool filters_closest = false, filters_any = false;
   bool context_filter = false;  // RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION
   std::ptrdiff_t bytes = 0;     // reported to the memory monitor
 
-  // The geometry a core hit names (through instance `inst`, or this scene's own).
-  const CoreGeometryInfo* geometry_of(std::uint32_t geom, std::uint32_t inst) const;
+  // The geometry a core hit names (through its instance, or this scene's
+  // own); info is null for none.
+  HitGeometry geometry_of(const Hit& core_hit) const;
 };
 
 // What the last commit did with one Embree geometry id.
@@ -84,6 +107,17 @@ struct Scene final : RefCounted {
   std::shared_ptr<rtaccel::Scene> core;
   RTCBuildQuality core_quality = RTC_BUILD_QUALITY_MEDIUM;
   std::vector<CoreSlot> core_slots;  // by Embree id
+  // The static triangle and quad geometries, merged into one core mesh (as
+  // Embree builds one BVH over a scene's static triangles): the members as
+  // the last commit merged them, and the mesh's core id.
+  struct MergedMember {
+    unsigned embree_id;
+    const Geometry* geometry;
+    std::uint64_t topology_version;
+    bool operator==(const MergedMember&) const = default;
+  };
+  std::vector<MergedMember> merged_members;
+  std::uint32_t merged_core_id = kInvalidId;
 
   // Written by commit, read by queries (which Embree forbids during a commit).
   std::shared_ptr<const SceneAccel> accel;

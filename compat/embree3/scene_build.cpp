@@ -1,12 +1,18 @@
 // Scene commit: each RTCScene keeps one core rtaccel::Scene and brings it up
-// to date with its geometries. A triangle or quad geometry becomes a mesh
-// (a quad is Embree's triangle pair, core triangles 2p and 2p + 1), a user
-// geometry the core's UserGeometry over the application's callbacks, an
-// instance a core instance with the instance's Embree id as its id. New
-// vertex positions refit where the scene is dynamic or the geometry's
-// quality is REFIT (the core's rebuild policy rebuilds a tree that degraded
-// too far), else rebuild.
+// to date with its geometries. The static triangle and quad geometries (the
+// scene is not dynamic, the geometry's quality is not REFIT) are merged into
+// one core mesh, as Embree builds one BVH over a scene's static triangles: a
+// scene of many small meshes then traces one structure instead of a top
+// level and a structure per mesh. Every other triangle or quad geometry
+// becomes a mesh of its own (a quad is Embree's triangle pair, core
+// triangles 2p and 2p + 1), a user geometry the core's UserGeometry over the
+// application's callbacks, an instance a core instance with the instance's
+// Embree id as its id. New vertex positions refit where the scene is dynamic
+// or the geometry's quality is REFIT (the core's rebuild policy rebuilds a
+// tree that degraded too far), else rebuild.
+#include <algorithm>
 #include <cstring>
+#include <limits>
 
 #include "errors.hpp"
 #include "scene.hpp"
@@ -126,9 +132,19 @@ bool keeps_entry(const CoreSlot& slot, const Geometry& g) {
   return child && child->core.get() == slot.instanced_core;
 }
 
-// Brings one Embree id's core entry up to date.
-void sync_slot(rtaccel::Scene& core, CoreSlot& slot, const Geometry* g, unsigned embree_id, bool& refit_wanted) {
-  if (g && keeps_entry(slot, *g)) {
+bool merges(const Scene& scene, const Geometry& g) {
+  return is_mesh(g) && g.enabled && has_mesh_buffers(g) && (scene.flags & RTC_SCENE_FLAG_DYNAMIC) == 0 &&
+         g.quality != RTC_BUILD_QUALITY_REFIT;
+}
+
+// Brings one Embree id's own core entry up to date; a merged geometry has
+// none (the merged mesh is synced by sync_merged).
+void sync_slot(rtaccel::Scene& core, CoreSlot& slot, const Geometry* g, unsigned embree_id, bool merged,
+               bool& refit_wanted) {
+  if (merged) {
+    if (slot.core_id != kInvalidId) core.remove(slot.core_id);
+    slot.core_id = kInvalidId;
+  } else if (g && keeps_entry(slot, *g)) {
     if (is_mesh(*g) && g->version != slot.version) {
       try {
         core.update_vertices(slot.core_id, read_positions(*g));
@@ -148,13 +164,45 @@ void sync_slot(rtaccel::Scene& core, CoreSlot& slot, const Geometry* g, unsigned
   slot.topology_version = g ? g->topology_version.load() : 0;
   slot.instanced_accel = g ? instanceable(*g) : nullptr;
   slot.instanced_core = slot.instanced_accel ? slot.instanced_accel->core.get() : nullptr;
-  if (!g || slot.core_id == kInvalidId) return;
+  if (!g || merged || slot.core_id == kInvalidId) return;
   core.set_mask(slot.core_id, g->mask);
-  if (is_mesh(*g)) core.set_filtered(slot.core_id, g->intersect_filter || g->occluded_filter);
+  if (is_mesh(*g)) core.set_filtered(slot.core_id, g->intersect_filter != nullptr, g->occluded_filter != nullptr);
   if (g->enabled)
     core.enable(slot.core_id);
   else
     core.disable(slot.core_id);
+}
+
+// The merged mesh: rebuilt when its members or their topology changed,
+// updated in place when only vertices moved.
+void sync_merged(Scene& scene, const std::vector<Scene::MergedMember>& members, bool vertices_moved) {
+  rtaccel::Scene& core = *scene.core;
+  const bool same_members = members == scene.merged_members && scene.merged_core_id != kInvalidId;
+  if (same_members && !vertices_moved) return;
+  TriangleMesh merged;
+  for (const Scene::MergedMember& member : members) {
+    TriangleMesh part = read_mesh(*member.geometry);
+    const auto base = static_cast<std::uint32_t>(merged.positions.size());
+    merged.positions.insert(merged.positions.end(), part.positions.begin(), part.positions.end());
+    for (auto triangle : part.indices) {
+      // An index out of range stays out of range of its own part.
+      for (std::uint32_t& index : triangle)
+        index = index < part.positions.size() ? base + index : std::numeric_limits<std::uint32_t>::max();
+      merged.indices.push_back(triangle);
+    }
+  }
+  if (same_members) {
+    core.update_vertices(scene.merged_core_id, merged.positions);
+    return;
+  }
+  if (scene.merged_core_id != kInvalidId) core.remove(scene.merged_core_id);
+  scene.merged_core_id = members.empty() ? kInvalidId : core.add_mesh(std::move(merged));
+  scene.merged_members = members;
+}
+
+std::uint32_t mesh_triangles(const Geometry& g) {
+  const std::size_t primitives = g.find_buffer(RTC_BUFFER_TYPE_INDEX, 0)->count;
+  return static_cast<std::uint32_t>(g.type == RTC_GEOMETRY_TYPE_QUAD ? 2 * primitives : primitives);
 }
 
 }  // namespace
@@ -167,11 +215,19 @@ SceneAccel::~SceneAccel() {
   }
 }
 
-const CoreGeometryInfo* SceneAccel::geometry_of(std::uint32_t geom, std::uint32_t inst) const {
+HitGeometry SceneAccel::geometry_of(const Hit& core_hit) const {
   const SceneAccel* owner = this;
-  if (inst != kInvalidId) owner = inst < instanced.size() ? instanced[inst].get() : nullptr;
-  if (!owner || geom >= owner->geometries.size()) return nullptr;
-  return &owner->geometries[geom];
+  if (core_hit.inst != kInvalidId) owner = core_hit.inst < instanced.size() ? instanced[core_hit.inst].get() : nullptr;
+  if (!owner) return {};
+  if (core_hit.geom == owner->merged_core_id) {
+    const auto after = std::upper_bound(owner->merged_parts.begin(), owner->merged_parts.end(), core_hit.prim,
+                                        [](std::uint32_t prim, const MergedPart& part) { return prim < part.first_triangle; });
+    if (after == owner->merged_parts.begin()) return {};
+    const MergedPart& part = *(after - 1);
+    return {&part.info, core_hit.prim - part.first_triangle, part.mask};
+  }
+  if (core_hit.geom >= owner->geometries.size()) return {};
+  return {&owner->geometries[core_hit.geom], core_hit.prim, 0xFFFFFFFFu};
 }
 
 std::shared_ptr<const SceneAccel> commit_core_scene(Scene& scene) {
@@ -179,13 +235,39 @@ std::shared_ptr<const SceneAccel> commit_core_scene(Scene& scene) {
     scene.core = std::make_shared<rtaccel::Scene>(core_options(scene));
     scene.core_quality = scene.quality;
     scene.core_slots.clear();
+    scene.merged_members.clear();
+    scene.merged_core_id = kInvalidId;
   }
   rtaccel::Scene& core = *scene.core;
   scene.core_slots.resize(std::max(scene.core_slots.size(), scene.geometries.size()));
   bool refit_wanted = (scene.flags & RTC_SCENE_FLAG_DYNAMIC) != 0;
-  for (std::size_t id = 0; id < scene.core_slots.size(); ++id)
-    sync_slot(core, scene.core_slots[id], id < scene.geometries.size() ? scene.geometries[id].get() : nullptr,
-              static_cast<unsigned>(id), refit_wanted);
+  std::vector<Scene::MergedMember> members;
+  bool merged_vertices_moved = false;
+  for (std::size_t id = 0; id < scene.core_slots.size(); ++id) {
+    const Geometry* g = id < scene.geometries.size() ? scene.geometries[id].get() : nullptr;
+    CoreSlot& slot = scene.core_slots[id];
+    const bool merged = g && merges(scene, *g);
+    if (merged) {
+      members.push_back({static_cast<unsigned>(id), g, g->topology_version.load()});
+      merged_vertices_moved = merged_vertices_moved || slot.geometry != g || g->version != slot.version;
+    }
+    sync_slot(core, slot, g, static_cast<unsigned>(id), merged, refit_wanted);
+  }
+  sync_merged(scene, members, merged_vertices_moved);
+  if (scene.merged_core_id != kInvalidId) {
+    // The core tests the union of the parts' masks; each part's own, with
+    // its filters, runs in the candidate callback.
+    unsigned mask = 0;
+    bool masked = false, intersect_filters = false, occluded_filters = false;
+    for (const Scene::MergedMember& member : members) {
+      mask |= member.geometry->mask;
+      masked = masked || member.geometry->mask != 0xFFFFFFFFu;
+      intersect_filters = intersect_filters || member.geometry->intersect_filter;
+      occluded_filters = occluded_filters || member.geometry->occluded_filter;
+    }
+    core.set_mask(scene.merged_core_id, mask);
+    core.set_filtered(scene.merged_core_id, masked || intersect_filters, masked || occluded_filters);
+  }
   RebuildPolicy policy;
   if (!refit_wanted) policy.mode = RebuildPolicy::Mode::always_rebuild;
   core.set_rebuild_policy(policy);
@@ -195,18 +277,33 @@ std::shared_ptr<const SceneAccel> commit_core_scene(Scene& scene) {
   accel->core = scene.core;
   accel->context_filter = (scene.flags & RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION) != 0;
   accel->bounds = core.bounds();
+  accel->merged_core_id = scene.merged_core_id;
+  std::uint32_t first_triangle = 0;
+  bool masked = false, intersect_filters = false, occluded_filters = false;
+  for (const Scene::MergedMember& member : scene.merged_members) {
+    const Geometry& g = *member.geometry;
+    accel->merged_parts.push_back({first_triangle, info_of(g, member.embree_id), g.mask});
+    first_triangle += mesh_triangles(g);
+    masked = masked || g.mask != 0xFFFFFFFFu;
+    intersect_filters = intersect_filters || g.intersect_filter;
+    occluded_filters = occluded_filters || g.occluded_filter;
+  }
+  accel->filters_closest = masked || intersect_filters;
+  accel->filters_any = masked || occluded_filters;
   for (std::size_t id = 0; id < scene.core_slots.size(); ++id) {
     const CoreSlot& slot = scene.core_slots[id];
     if (slot.core_id == kInvalidId) continue;
     const Geometry& g = *slot.geometry;
     if (accel->geometries.size() <= slot.core_id) accel->geometries.resize(slot.core_id + 1);
     accel->geometries[slot.core_id] = info_of(g, static_cast<unsigned>(id));
-    accel->has_filters = accel->has_filters || g.intersect_filter || g.occluded_filter;
+    accel->filters_closest = accel->filters_closest || g.intersect_filter;
+    accel->filters_any = accel->filters_any || g.occluded_filter;
     if (g.type != RTC_GEOMETRY_TYPE_INSTANCE || !g.enabled) continue;
     if (accel->instanced.size() <= id) accel->instanced.resize(id + 1);
     accel->instanced[id] = g.instanced_scene->accel;
     accel->has_instances = true;
-    accel->has_filters = accel->has_filters || accel->instanced[id]->has_filters;
+    accel->filters_closest = accel->filters_closest || accel->instanced[id]->filters_closest;
+    accel->filters_any = accel->filters_any || accel->instanced[id]->filters_any;
   }
   const auto bytes = static_cast<std::ptrdiff_t>(core.stats().bytes);
   scene.device->memory_changed(bytes);

@@ -143,11 +143,15 @@ inline bool run_filters(RTCFilterFunctionN geometry_filter, void* user_data, Ray
 // geometry's filter and the context's.
 inline bool accept_candidate(const void* context, const Ray& ray, const Hit& candidate) {
   RayQuery& q = *static_cast<RayQuery*>(const_cast<void*>(context));
-  const CoreGeometryInfo* info = q.scene->geometry_of(candidate.geom, candidate.inst);
-  if (!info) return true;
+  const HitGeometry found = q.scene->geometry_of(candidate);
+  if (!found.info) return true;
+  if ((found.mask & q.mask) == 0) return false;  // a merged part the ray's mask excludes
+  const CoreGeometryInfo* info = found.info;
   const RTCFilterFunctionN filter = q.closest ? info->intersect_filter : info->occluded_filter;
   if (!filter && !(q.context_filter && q.context->filter)) return true;
-  RTCHit hit = make_hit(*info, candidate, q.context);
+  Hit local = candidate;
+  local.prim = found.prim;
+  RTCHit hit = make_hit(*info, local, q.context);
   const InstanceScope inside(q.context, candidate.inst);
   if (!run_filters(filter, info->user_data, q, ray, candidate.t, hit)) return false;
   q.stash(candidate, hit);
@@ -176,14 +180,13 @@ Hit trace_scene(const SceneAccel& accel, const Ray& ray, RayQuery& q) {
   q.closest = kClosest;
   const CurrentQuery current(q);
   const rtaccel::Scene& core = *accel.core;
-  const bool filtering = accel.has_filters || (q.context_filter && q.context->filter);
+  const bool context_filter = q.context_filter && q.context->filter;
+  const bool filtering = (kClosest ? accel.filters_closest : accel.filters_any) || context_filter;
   if constexpr (kClosest) {
     if (!filtering) return core.intersect(ray, q.mask);
-    return core.intersect(ray, q.mask, SceneFilter{{&accept_candidate, &q}, q.context_filter && q.context->filter});
+    return core.intersect(ray, q.mask, SceneFilter{{&accept_candidate, &q}, context_filter});
   } else {
-    const bool blocked = filtering ? core.occluded(ray, q.mask,
-                                                   SceneFilter{{&accept_candidate, &q},
-                                                               q.context_filter && q.context->filter != nullptr})
+    const bool blocked = filtering ? core.occluded(ray, q.mask, SceneFilter{{&accept_candidate, &q}, context_filter})
                                    : core.occluded(ray, q.mask);
     Hit hit;
     if (blocked) hit.prim = 0;  // any primitive: only "occluded" is reported

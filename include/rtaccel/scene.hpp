@@ -163,7 +163,8 @@ class Scene {
   void vertices_changed(GeometryId mesh);                                    // a view's arrays changed in place
   void set_transform(GeometryId instance, const Transform3x4& object_to_world);
   void set_mask(GeometryId geometry, std::uint32_t mask);
-  void set_filtered(GeometryId mesh, bool filtered);  // whether a SceneFilter sees its hits
+  // Whether a SceneFilter sees the mesh's candidates in closest-hit and in any-hit queries.
+  void set_filtered(GeometryId mesh, bool closest_hit, bool any_hit);
   void enable(GeometryId geometry);
   void disable(GeometryId geometry);
   void remove(GeometryId geometry);

@@ -268,32 +268,32 @@ inline int ray_octant(const Ray& ray) {
   return (std::signbit(ray.dir.x) ? 1 : 0) | (std::signbit(ray.dir.y) ? 2 : 0) | (std::signbit(ray.dir.z) ? 4 : 0);
 }
 
-template <int Width, class Test, class Counters>
-Hit trace_closest(const WideBvh<Width>& bvh, const Ray& ray, Counters& counters) {
-  if (!(ray.tmin >= 0.0f)) return walk_closest<Width, Test, false, -1>(bvh, ray, counters);
+template <int Width, class Test, class Counters, class Filter = AcceptEveryHit>
+Hit trace_closest(const WideBvh<Width>& bvh, const Ray& ray, Counters& counters, const Filter& filter = {}) {
+  if (!(ray.tmin >= 0.0f)) return walk_closest<Width, Test, false, -1>(bvh, ray, counters, filter);
   switch (ray_octant(ray)) {
-    case 0: return walk_closest<Width, Test, true, 0>(bvh, ray, counters);
-    case 1: return walk_closest<Width, Test, true, 1>(bvh, ray, counters);
-    case 2: return walk_closest<Width, Test, true, 2>(bvh, ray, counters);
-    case 3: return walk_closest<Width, Test, true, 3>(bvh, ray, counters);
-    case 4: return walk_closest<Width, Test, true, 4>(bvh, ray, counters);
-    case 5: return walk_closest<Width, Test, true, 5>(bvh, ray, counters);
-    case 6: return walk_closest<Width, Test, true, 6>(bvh, ray, counters);
-    default: return walk_closest<Width, Test, true, 7>(bvh, ray, counters);
+    case 0: return walk_closest<Width, Test, true, 0>(bvh, ray, counters, filter);
+    case 1: return walk_closest<Width, Test, true, 1>(bvh, ray, counters, filter);
+    case 2: return walk_closest<Width, Test, true, 2>(bvh, ray, counters, filter);
+    case 3: return walk_closest<Width, Test, true, 3>(bvh, ray, counters, filter);
+    case 4: return walk_closest<Width, Test, true, 4>(bvh, ray, counters, filter);
+    case 5: return walk_closest<Width, Test, true, 5>(bvh, ray, counters, filter);
+    case 6: return walk_closest<Width, Test, true, 6>(bvh, ray, counters, filter);
+    default: return walk_closest<Width, Test, true, 7>(bvh, ray, counters, filter);
   }
 }
-template <int Width, class Test>
-bool trace_any(const WideBvh<Width>& bvh, const Ray& ray) {
-  if (!(ray.tmin >= 0.0f)) return walk_any<Width, Test, false, -1>(bvh, ray);
+template <int Width, class Test, class Filter = AcceptEveryHit>
+bool trace_any(const WideBvh<Width>& bvh, const Ray& ray, const Filter& filter = {}) {
+  if (!(ray.tmin >= 0.0f)) return walk_any<Width, Test, false, -1>(bvh, ray, filter);
   switch (ray_octant(ray)) {
-    case 0: return walk_any<Width, Test, true, 0>(bvh, ray);
-    case 1: return walk_any<Width, Test, true, 1>(bvh, ray);
-    case 2: return walk_any<Width, Test, true, 2>(bvh, ray);
-    case 3: return walk_any<Width, Test, true, 3>(bvh, ray);
-    case 4: return walk_any<Width, Test, true, 4>(bvh, ray);
-    case 5: return walk_any<Width, Test, true, 5>(bvh, ray);
-    case 6: return walk_any<Width, Test, true, 6>(bvh, ray);
-    default: return walk_any<Width, Test, true, 7>(bvh, ray);
+    case 0: return walk_any<Width, Test, true, 0>(bvh, ray, filter);
+    case 1: return walk_any<Width, Test, true, 1>(bvh, ray, filter);
+    case 2: return walk_any<Width, Test, true, 2>(bvh, ray, filter);
+    case 3: return walk_any<Width, Test, true, 3>(bvh, ray, filter);
+    case 4: return walk_any<Width, Test, true, 4>(bvh, ray, filter);
+    case 5: return walk_any<Width, Test, true, 5>(bvh, ray, filter);
+    case 6: return walk_any<Width, Test, true, 6>(bvh, ray, filter);
+    default: return walk_any<Width, Test, true, 7>(bvh, ray, filter);
   }
 }
 
@@ -331,9 +331,9 @@ void occluded_rays(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays
   }
 }
 
-// Filtered queries (rtaccel/hit_filter.hpp) take the general walk only: they
-// call back per candidate anyway, and one instance per test keeps the
-// kernels' code small.
+// Filtered queries (rtaccel/hit_filter.hpp): the watertight test (the
+// default) walks specialized by octant as the unfiltered queries do;
+// Moller-Trumbore takes the general walk, which keeps the kernels' code small.
 template <int Width>
 void intersect_rays_filtered(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays, Hit* hits,
                              std::size_t count, const HitFilter& filter) {
@@ -342,7 +342,7 @@ void intersect_rays_filtered(const WideBvh<Width>& bvh, TriangleTest test, const
     const FilterCandidates candidates(filter, rays[i]);
     hits[i] = test == TriangleTest::moller_trumbore
                   ? walk_closest<Width, MollerTrumboreTest, false, -1>(bvh, rays[i], counters, candidates)
-                  : walk_closest<Width, WatertightTest, false, -1>(bvh, rays[i], counters, candidates);
+                  : trace_closest<Width, WatertightTest>(bvh, rays[i], counters, candidates);
   }
 }
 
@@ -353,6 +353,6 @@ void occluded_rays_filtered(const WideBvh<Width>& bvh, TriangleTest test, const 
     const FilterCandidates candidates(filter, rays[i]);
     occluded[i] = test == TriangleTest::moller_trumbore
                       ? walk_any<Width, MollerTrumboreTest, false, -1>(bvh, rays[i], candidates)
-                      : walk_any<Width, WatertightTest, false, -1>(bvh, rays[i], candidates);
+                      : trace_any<Width, WatertightTest>(bvh, rays[i], candidates);
   }
 }

@@ -32,7 +32,8 @@ struct Scene::Committed {
     EntryKind kind = EntryKind::mesh;
     GeometryId geom = 0;               // the geometry's id in this scene
     std::uint32_t mask = 0xFFFFFFFFu;
-    bool filtered = false;                   // meshes: SceneFilter sees their candidates
+    bool filtered_closest = false;           // meshes: SceneFilter sees their candidates
+    bool filtered_any = false;               //   in closest-hit and in any-hit queries
     std::uint32_t instance_id = kInvalidId;  // instances: what hits report as inst
     bool transformed = false;                // instances: not the identity
     Transform3x4 world_to_object;            // instances

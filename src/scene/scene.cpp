@@ -131,8 +131,10 @@ void Scene::set_transform(GeometryId instance, const Transform3x4& object_to_wor
 }
 
 void Scene::set_mask(GeometryId geometry, std::uint32_t mask) { state_->slot(geometry, "set_mask").mask = mask; }
-void Scene::set_filtered(GeometryId mesh, bool filtered) {
-  state_->slot_of_kind(mesh, EntryKind::mesh, "set_filtered").filtered = filtered;
+void Scene::set_filtered(GeometryId mesh, bool closest_hit, bool any_hit) {
+  GeometrySlot& slot = state_->slot_of_kind(mesh, EntryKind::mesh, "set_filtered");
+  slot.filtered_closest = closest_hit;
+  slot.filtered_any = any_hit;
 }
 void Scene::enable(GeometryId geometry) { state_->slot(geometry, "enable").enabled = true; }
 void Scene::disable(GeometryId geometry) { state_->slot(geometry, "disable").enabled = false; }
@@ -175,7 +177,8 @@ void Scene::commit() {
     entry.kind = slot.kind;
     entry.geom = id;
     entry.mask = slot.mask;
-    entry.filtered = slot.filtered;
+    entry.filtered_closest = slot.filtered_closest;
+    entry.filtered_any = slot.filtered_any;
     switch (slot.kind) {
       case EntryKind::mesh: {
         TriangleMesh from_view;

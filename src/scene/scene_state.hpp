@@ -26,7 +26,7 @@ struct GeometrySlot {
   bool enabled = true;
   bool removed = false;
   std::uint32_t mask = 0xFFFFFFFFu;
-  bool filtered = false;  // meshes: a SceneFilter sees their candidates
+  bool filtered_closest = false, filtered_any = false;  // meshes: a SceneFilter sees their candidates
   // Meshes: an owned copy, or the caller's arrays.
   TriangleMesh owned;
   std::optional<MeshView> view;

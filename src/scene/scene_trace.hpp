@@ -52,8 +52,10 @@ struct MeshCandidates {
   }
 };
 
-inline bool filters_entry(const QueryFilter* query, const Scene::Committed::Entry& entry) {
-  return query != nullptr && (entry.filtered || query->filter->every_mesh);
+template <bvh::Query kQuery>
+bool filters_entry(const QueryFilter* query, const Scene::Committed::Entry& entry) {
+  const bool marked = kQuery == bvh::Query::closest ? entry.filtered_closest : entry.filtered_any;
+  return query != nullptr && (marked || query->filter->every_mesh);
 }
 
 inline Ray to_object_space(const Scene::Committed::Entry& entry, const Ray& ray, float tmax) {
@@ -113,7 +115,7 @@ bool trace_entry(const Scene::Committed::Entry& entry, const Ray& ray, float tma
     case EntryKind::mesh: {
       Ray clipped = ray;
       clipped.tmax = tmax;
-      const bool filtered = filters_entry(filter, entry);
+      const bool filtered = filters_entry<kQuery>(filter, entry);
       const MeshCandidates candidates{filter, entry.geom, instance_id};
       const HitFilter mesh_filter{&MeshCandidates::accept, &candidates};
       if constexpr (kQuery == bvh::Query::any) {

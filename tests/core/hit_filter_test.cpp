@@ -145,11 +145,11 @@ TEST(SceneFilter, SeesOnlyFilteredMeshesAndMatchesTheFlattenedScene) {
 
   auto object = std::make_shared<Scene>();
   const GeometryId object_mesh = object->add_mesh(b);
-  object->set_filtered(object_mesh, true);
+  object->set_filtered(object_mesh, true, true);
   object->commit();
   Scene world;
   const GeometryId world_mesh = world.add_mesh(a);
-  world.set_filtered(world_mesh, true);
+  world.set_filtered(world_mesh, true, true);
   const GeometryId plain_mesh = world.add_mesh(gen::uniform_triangles(500, 13));
   // The identity keeps the flattened reference exact (no transformed rays).
   world.add_instance(object, Transform3x4::identity(), 0xFFFFFFFFu, 7);
