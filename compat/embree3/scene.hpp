@@ -69,6 +69,7 @@ struct SceneAccel {
   std::vector<std::shared_ptr<const SceneAccel>> instanced;
   Aabb bounds;
   bool has_instances = false;
+  bool has_user_geometry = false;  // here or in an instanced scene: queries set current_query()
   // Whether closest-hit / any-hit queries need the core's candidate
   // callback: a filter function, or masks inside the merged mesh, here or
   // in an instanced scene.

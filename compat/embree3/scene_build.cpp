@@ -298,12 +298,14 @@ std::shared_ptr<const SceneAccel> commit_core_scene(Scene& scene) {
     accel->geometries[slot.core_id] = info_of(g, static_cast<unsigned>(id));
     accel->filters_closest = accel->filters_closest || g.intersect_filter;
     accel->filters_any = accel->filters_any || g.occluded_filter;
+    accel->has_user_geometry = accel->has_user_geometry || g.type == RTC_GEOMETRY_TYPE_USER;
     if (g.type != RTC_GEOMETRY_TYPE_INSTANCE || !g.enabled) continue;
     if (accel->instanced.size() <= id) accel->instanced.resize(id + 1);
     accel->instanced[id] = g.instanced_scene->accel;
     accel->has_instances = true;
     accel->filters_closest = accel->filters_closest || accel->instanced[id]->filters_closest;
     accel->filters_any = accel->filters_any || accel->instanced[id]->filters_any;
+    accel->has_user_geometry = accel->has_user_geometry || accel->instanced[id]->has_user_geometry;
   }
   const auto bytes = static_cast<std::ptrdiff_t>(core.stats().bytes);
   scene.device->memory_changed(bytes);

@@ -162,15 +162,24 @@ inline bool accept_candidate(const void* context, const Ray& ray, const Hit& can
 // set for the duration of each ray query on the calling thread.
 RayQuery*& current_query();
 
+// Only scenes with user geometry pay for the thread-local (a call into the
+// TLS resolver from a shared library).
 class CurrentQuery {
  public:
-  explicit CurrentQuery(RayQuery& query) : saved_(current_query()) { current_query() = &query; }
-  ~CurrentQuery() { current_query() = saved_; }
+  CurrentQuery(RayQuery& query, bool needed) : needed_(needed) {
+    if (!needed_) return;
+    saved_ = current_query();
+    current_query() = &query;
+  }
+  ~CurrentQuery() {
+    if (needed_) current_query() = saved_;
+  }
   CurrentQuery(const CurrentQuery&) = delete;
   CurrentQuery& operator=(const CurrentQuery&) = delete;
 
  private:
-  RayQuery* saved_;  // a callback may trace rays itself
+  bool needed_;
+  RayQuery* saved_ = nullptr;  // a callback may trace rays itself
 };
 
 // Closest (or any) accepted hit of `ray` in the scene; the core hit, or a miss.
@@ -178,7 +187,7 @@ template <bool kClosest>
 Hit trace_scene(const SceneAccel& accel, const Ray& ray, RayQuery& q) {
   q.scene = &accel;
   q.closest = kClosest;
-  const CurrentQuery current(q);
+  const CurrentQuery current(q, accel.has_user_geometry);
   const rtaccel::Scene& core = *accel.core;
   const bool context_filter = q.context_filter && q.context->filter;
   const bool filtering = (kClosest ? accel.filters_closest : accel.filters_any) || context_filter;

@@ -109,3 +109,16 @@ foreach(case_name IN LISTS tutorial_cases)
     ${RTACCEL_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/run_tutorial_case.sh
     ${compat_lib_dir} ${case_name} ${compat_work}/tutorial/${case_name} $<TARGET_FILE:rtaccel_image_diff>)
 endforeach()
+
+# Our own scenes through the Embree API (masks in merged static geometry,
+# filters, quads, instances, user geometry, refit), printed by a program
+# built against real Embree and run on both libraries; the texts must match.
+find_package(embree 3 QUIET)
+if(TARGET embree)
+  add_executable(rtaccel_compat_probe compat_probe.cpp)
+  target_link_libraries(rtaccel_compat_probe PRIVATE embree)
+  rtaccel_set_warnings(rtaccel_compat_probe)
+  rtaccel_compat_test(probe 120
+    ${RTACCEL_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/run_probe.sh
+    ${compat_lib_dir} $<TARGET_FILE:rtaccel_compat_probe> ${compat_work}/probe)
+endif()
