@@ -15,9 +15,13 @@
 #include "bench/bench.hpp"
 #include "bench/embree_tracer.hpp"
 #include "bench/line_chart.hpp"
+#include "bench/motion_run.hpp"
 #include "bench/motions.hpp"
 #include "bench/threshold_choice.hpp"
 #include "rtaccel/gen/procedural_mesh.hpp"
+#include "rtaccel/gen/ray_generators.hpp"
+#include "rtaccel/scene.hpp"
+#include "rtaccel/naive/naive.hpp"
 
 namespace {
 
@@ -57,13 +61,71 @@ Json made_up_motion() {
   motion["per_frame"] = Json::array();
   for (int frame = 1; frame <= 3; ++frame) {
     Json record;
-    record["growth_1.1"] = {{"update_ms", 30.0}, {"mrays_per_s", 10.0}, {"rebuilt", true}};
-    record["growth_3"] = {{"update_ms", 1.0}, {"mrays_per_s", 5.0}, {"rebuilt", false}};
-    record["refit"] = record["growth_3"];
-    record["rebuild"] = record["growth_1.1"];
+    // threshold_track names the default threshold's track "policy".
+    record[bench::threshold_track(1.1)] = {{"update_ms", 30.0}, {"mrays_per_s", 10.0}, {"rebuilt", true}};
+    record[bench::threshold_track(3.0)] = {{"update_ms", 1.0}, {"mrays_per_s", 5.0}, {"rebuilt", false}};
+    record["refit"] = record[bench::threshold_track(3.0)];
+    record["rebuild"] = record[bench::threshold_track(1.1)];
     motion["per_frame"].push_back(record);
   }
   return motion;
+}
+
+// Refit is exact: after every frame of both motions, a scene that only
+// refits and one under the default policy return naive's hits on the
+// deformed mesh, bit for bit (the structures' guarantee, kept by the pad
+// that refit keeps on the node boxes).
+TEST(Motions, RefittedScenesMatchNaiveOnEveryFrame) {
+  const rtaccel::TriangleMesh sphere = rtaccel::gen::displaced_sphere(4);
+  for (const std::string name : {"twist", "explode"}) {
+    const bench::Motion motion = bench::make_motion(name, sphere, 3);
+    std::vector<rtaccel::Vec3f> positions = motion.rest.positions;
+    rtaccel::MeshView view;
+    view.vertices = &positions[0].x;
+    view.vertex_count = positions.size();
+    view.indices = motion.rest.indices[0].data();
+    view.triangle_count = motion.rest.indices.size();
+    rtaccel::SceneOptions refit_only, policy;
+    refit_only.rebuild.mode = rtaccel::RebuildPolicy::Mode::always_refit;
+    rtaccel::Scene refitted(refit_only), by_policy(policy);
+    refitted.add_mesh(view);
+    by_policy.add_mesh(view);
+    refitted.commit();
+    by_policy.commit();
+    constexpr int kFrames = 24;
+    std::size_t refits = 0, hits = 0;
+    for (int frame = 1; frame <= kFrames; ++frame) {
+      motion.positions(double(frame) / kFrames, positions);
+      refitted.vertices_changed(0);
+      by_policy.vertices_changed(0);
+      refitted.commit();
+      by_policy.commit();
+      refits += refitted.stats().refits;
+      rtaccel::TriangleMesh deformed = motion.rest;
+      deformed.positions = positions;
+      const auto reference = rtaccel::naive::TriangleList::build(deformed);
+      const auto generator = rtaccel::make_accelerator(deformed, {});
+      rtaccel::gen::RayOptions options;
+      options.width = 24;
+      options.height = 24;
+      options.seed = static_cast<std::uint64_t>(frame);
+      for (const auto kind : {rtaccel::gen::RayKind::primary, rtaccel::gen::RayKind::diffuse}) {
+        for (const rtaccel::Ray& ray : rtaccel::gen::generate_rays(kind, deformed, *generator, options)) {
+          const rtaccel::Hit want = reference.intersect(ray);
+          hits += want.is_hit();
+          for (const rtaccel::Scene* scene : {&refitted, &by_policy}) {
+            const rtaccel::Hit got = scene->intersect(ray);
+            ASSERT_EQ(got.prim, want.prim) << name << " frame " << frame;
+            ASSERT_EQ(got.t, want.t) << name << " frame " << frame;
+            ASSERT_EQ(got.u, want.u) << name << " frame " << frame;
+            ASSERT_EQ(scene->occluded(ray), want.is_hit()) << name << " frame " << frame;
+          }
+        }
+      }
+    }
+    EXPECT_EQ(refits, std::size_t(kFrames)) << name;
+    EXPECT_GT(hits, std::size_t(kFrames) * 100) << name;
+  }
 }
 
 TEST(ThresholdTable, ChargesUpdatesAndTheRayBudget) {
