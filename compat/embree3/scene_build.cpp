@@ -157,7 +157,8 @@ void sync_slot(rtaccel::Scene& core, CoreSlot& slot, const Geometry* g, unsigned
     if (g->type == RTC_GEOMETRY_TYPE_INSTANCE) core.set_transform(slot.core_id, to_transform(g->local_to_world));
   } else {
     if (slot.core_id != kInvalidId) core.remove(slot.core_id);
-    slot.core_id = g ? add_to_core(core, *g, embree_id) : kInvalidId;
+    // A disabled mesh gets no structure until it is enabled.
+    slot.core_id = g && (g->enabled || !is_mesh(*g)) ? add_to_core(core, *g, embree_id) : kInvalidId;
   }
   slot.geometry = g;
   slot.version = g ? g->version.load() : 0;
@@ -192,8 +193,12 @@ void sync_merged(Scene& scene, const std::vector<Scene::MergedMember>& members, 
     }
   }
   if (same_members) {
-    core.update_vertices(scene.merged_core_id, merged.positions);
-    return;
+    try {
+      core.update_vertices(scene.merged_core_id, merged.positions);
+      return;
+    } catch (const SceneError&) {
+      // A member with another vertex count: the merged mesh is made anew.
+    }
   }
   if (scene.merged_core_id != kInvalidId) core.remove(scene.merged_core_id);
   scene.merged_core_id = members.empty() ? kInvalidId : core.add_mesh(std::move(merged));
