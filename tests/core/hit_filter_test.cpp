@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "rtaccel/gen/procedural_mesh.hpp"
 #include "rtaccel/gen/ray_generators.hpp"
 #include "rtaccel/gen/scene_generators.hpp"
 #include "rtaccel/naive/naive.hpp"
@@ -56,7 +57,8 @@ std::vector<Ray> test_rays(const TriangleMesh& mesh, gen::RayKind kind) {
 class FilterOnEveryStructure : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(FilterOnEveryStructure, AgreesWithNaiveOnTheMeshWithoutTheRejectedTriangles) {
-  const TriangleMesh mesh = gen::clustered_triangles(3000, 5);
+  // A closed, displaced sphere: most primary rays hit it, under a sanitizer's few rays too.
+  const TriangleMesh mesh = gen::displaced_sphere(12);  // 2,880 triangles
   const auto reference = naive::TriangleList::build(without_odd_triangles(mesh));
   for (const TriangleTest test : {TriangleTest::watertight, TriangleTest::moller_trumbore}) {
     BuildOptions options;
@@ -87,7 +89,7 @@ TEST_P(FilterOnEveryStructure, AgreesWithNaiveOnTheMeshWithoutTheRejectedTriangl
         }
       }
       if (kind == gen::RayKind::primary) {
-        EXPECT_GT(reference_hits, rays.size() / 50);
+        EXPECT_GT(reference_hits, rays.size() / 10);
       }
       EXPECT_GT(reject.calls.load(), reference_hits) << "the filter saw the rejected candidates too";
       EXPECT_EQ(reject.bad_candidates.load(), 0u);
