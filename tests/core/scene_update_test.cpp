@@ -106,3 +106,42 @@ TEST(SceneUpdate, MeshWithoutValidTrianglesStaysOutOfTheBounds) {
 
 }  // namespace
 }  // namespace rtaccel
+
+namespace rtaccel {
+namespace {
+
+// set_rebuild_policy governs the commits after it: a moved mesh refits
+// under the default policy, is rebuilt under always_rebuild, and answers
+// the same either way; a growth below 1 is refused and changes nothing.
+TEST(SceneUpdate, RebuildPolicyChangesForTheNextCommits) {
+  Scene scene;
+  TriangleMesh square;
+  test::add_square_z(square, 0, 0, 1, 1, 0);
+  const GeometryId id = scene.add_mesh(square);
+  scene.commit();
+  const Ray down = test::make_ray({0.25f, 0.25f, 5}, {0, 0, -1});
+  std::vector<Vec3f> moved = square.positions;
+  for (Vec3f& p : moved) p.z += 1;
+  scene.update_vertices(id, moved);
+  scene.commit();
+  EXPECT_EQ(scene.stats().refits, 1u);
+  EXPECT_EQ(scene.stats().rebuilds, 0u);
+
+  RebuildPolicy rebuild;
+  rebuild.mode = RebuildPolicy::Mode::always_rebuild;
+  scene.set_rebuild_policy(rebuild);
+  for (Vec3f& p : moved) p.z += 1;
+  scene.update_vertices(id, moved);
+  scene.commit();
+  EXPECT_EQ(scene.stats().refits, 0u);
+  EXPECT_EQ(scene.stats().rebuilds, 1u);
+  EXPECT_FLOAT_EQ(scene.intersect(down).t, 3.0f);
+
+  RebuildPolicy bad;
+  bad.max_sah_growth = 0.5;
+  EXPECT_THROW(scene.set_rebuild_policy(bad), InvalidOptions);
+  EXPECT_EQ(scene.options().rebuild.mode, RebuildPolicy::Mode::always_rebuild);
+}
+
+}  // namespace
+}  // namespace rtaccel
