@@ -13,11 +13,14 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "bench/embree_tracer.hpp"
+#include "rtaccel/accelerator.hpp"
 #include "rtaccel/geometry.hpp"
 #include "rtaccel/mesh.hpp"
 
@@ -202,5 +205,53 @@ inline TriangleGeometry new_triangle_geometry(Device& device, const TriangleMesh
   rtcCommitGeometry(made.geometry);
   return made;
 }
+
+// What every Embree tracer shares: a top-level scene on its own device,
+// traced one ray at a time; `to_hit` turns Embree's answer into rtaccel's Hit.
+class SceneTracer {
+ public:
+  explicit SceneTracer(const EmbreeOptions& options) : threads(options.threads), device(options), scene(device) {}
+
+  template <class ToHit>
+  void intersect(std::span<const Ray> rays, std::span<Hit> hits, ToHit&& to_hit) const {
+    embree::check_sizes(rays.size(), hits.size());
+    embree::for_each_ray(threads, rays.size(), [&](std::size_t begin, std::size_t end) {
+      RTCIntersectContext context;
+      rtcInitIntersectContext(&context);
+      for (std::size_t i = begin; i < end; ++i) {
+        RTCRayHit query;
+        embree::set_ray(query.ray, rays[i]);
+        query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        query.hit.primID = RTC_INVALID_GEOMETRY_ID;
+        query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(scene.get(), &context, &query);
+        hits[i] = query.hit.geomID == RTC_INVALID_GEOMETRY_ID ? Hit{} : to_hit(query);
+      }
+    });
+  }
+
+  void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const {
+    embree::check_sizes(rays.size(), occluded.size());
+    embree::for_each_ray(threads, rays.size(), [&](std::size_t begin, std::size_t end) {
+      RTCIntersectContext context;
+      rtcInitIntersectContext(&context);
+      for (std::size_t i = begin; i < end; ++i) {
+        RTCRay query;
+        embree::set_ray(query, rays[i]);
+        rtcOccluded1(scene.get(), &context, &query);
+        occluded[i] = query.tfar == -std::numeric_limits<float>::infinity() ? 1 : 0;
+      }
+    });
+  }
+
+  void commit() {
+    embree::commit_scene(scene.get(), threads);
+    device.check("rtcCommitScene");
+  }
+
+  unsigned threads = 0;
+  embree::Device device;
+  embree::Scene scene;  // after device: released first
+};
 
 }  // namespace rtaccel::bench::embree

@@ -13,53 +13,6 @@
 namespace rtaccel::bench {
 namespace {
 
-// What both tracers share: a top-level scene on its own device, traced one
-// ray at a time; `to_hit` turns Embree's answer into rtaccel's Hit.
-class EmbreeSceneTracer {
- public:
-  explicit EmbreeSceneTracer(const EmbreeOptions& options) : threads(options.threads), device(options), scene(device) {}
-
-  template <class ToHit>
-  void intersect(std::span<const Ray> rays, std::span<Hit> hits, ToHit&& to_hit) const {
-    embree::check_sizes(rays.size(), hits.size());
-    embree::for_each_ray(threads, rays.size(), [&](std::size_t begin, std::size_t end) {
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
-      for (std::size_t i = begin; i < end; ++i) {
-        RTCRayHit query;
-        embree::set_ray(query.ray, rays[i]);
-        query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        query.hit.primID = RTC_INVALID_GEOMETRY_ID;
-        query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(scene.get(), &context, &query);
-        hits[i] = query.hit.geomID == RTC_INVALID_GEOMETRY_ID ? Hit{} : to_hit(query);
-      }
-    });
-  }
-
-  void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const {
-    embree::check_sizes(rays.size(), occluded.size());
-    embree::for_each_ray(threads, rays.size(), [&](std::size_t begin, std::size_t end) {
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
-      for (std::size_t i = begin; i < end; ++i) {
-        RTCRay query;
-        embree::set_ray(query, rays[i]);
-        rtcOccluded1(scene.get(), &context, &query);
-        occluded[i] = query.tfar == -std::numeric_limits<float>::infinity() ? 1 : 0;
-      }
-    });
-  }
-
-  void commit() {
-    embree::commit_scene(scene.get(), threads);
-    device.check("rtcCommitScene");
-  }
-
-  unsigned threads = 0;
-  embree::Device device;
-  embree::Scene scene;  // after device: released first
-};
 
 class MovingMesh final : public EmbreeMovingMesh {
  public:
@@ -114,7 +67,7 @@ class MovingMesh final : public EmbreeMovingMesh {
   std::size_t device_bytes() const override { return tracer_.device.bytes(); }
 
  private:
-  EmbreeSceneTracer tracer_;
+  embree::SceneTracer tracer_;
   std::size_t vertex_count_ = 0;
   RTCGeometry geometry_ = nullptr;  // owned by the scene
   float* vertices_ = nullptr;       // Embree's vertex buffer
@@ -210,7 +163,7 @@ class Instances final : public EmbreeInstances {
   std::size_t device_bytes() const override { return tracer_.device.bytes(); }
 
  private:
-  EmbreeSceneTracer tracer_;
+  embree::SceneTracer tracer_;
   std::vector<std::unique_ptr<embree::Scene>> mesh_scenes_;  // after tracer_: released before its device
   std::vector<std::vector<std::uint32_t>> to_mesh_;          // per mesh: Embree primID -> triangle
   std::vector<std::uint32_t> ground_to_mesh_;

@@ -17,18 +17,18 @@ namespace {
 class EmbreeTracer final : public Accelerator {
  public:
   EmbreeTracer(const TriangleMesh& mesh, const EmbreeOptions& options, std::chrono::steady_clock::time_point start)
-      : threads_(options.threads), device_(options), scene_(device_) {
+      : tracer_(options) {
     const RTCBuildQuality quality = embree::parse_quality(options.quality);
-    rtcSetSceneFlags(scene_.get(), options.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
-    rtcSetSceneBuildQuality(scene_.get(), quality);
-    embree::TriangleGeometry geometry = embree::new_triangle_geometry(device_, mesh, quality);
+    RTCScene scene = tracer_.scene.get();
+    rtcSetSceneFlags(scene, options.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
+    rtcSetSceneBuildQuality(scene, quality);
+    embree::TriangleGeometry geometry = embree::new_triangle_geometry(tracer_.device, mesh, quality);
     to_mesh_ = std::move(geometry.to_mesh);
     if (geometry.geometry != nullptr) {
-      rtcAttachGeometry(scene_.get(), geometry.geometry);
+      rtcAttachGeometry(scene, geometry.geometry);
       rtcReleaseGeometry(geometry.geometry);
     }
-    embree::commit_scene(scene_.get(), threads_);
-    device_.check("rtcCommitScene");
+    tracer_.commit();
 
     stats_.accel = "embree";
     stats_.triangles = mesh.triangle_count();
@@ -37,39 +37,13 @@ class EmbreeTracer final : public Accelerator {
   }
 
   void intersect(std::span<const Ray> rays, std::span<Hit> hits) const override {
-    embree::check_sizes(rays.size(), hits.size());
-    embree::for_each_ray(threads_, rays.size(), [&](std::size_t begin, std::size_t end) {
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
-      for (std::size_t i = begin; i < end; ++i) {
-        RTCRayHit query;
-        embree::set_ray(query.ray, rays[i]);
-        query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        query.hit.primID = RTC_INVALID_GEOMETRY_ID;
-        query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(scene_.get(), &context, &query);
-        Hit hit;
-        if (query.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
-          hit = Hit{query.ray.tfar, to_mesh_[query.hit.primID], query.hit.u, query.hit.v};
-        }
-        hits[i] = hit;
-      }
+    tracer_.intersect(rays, hits, [&](const RTCRayHit& query) {
+      return Hit{query.ray.tfar, to_mesh_[query.hit.primID], query.hit.u, query.hit.v};
     });
   }
 
   void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const override {
-    embree::check_sizes(rays.size(), occluded.size());
-    embree::for_each_ray(threads_, rays.size(), [&](std::size_t begin, std::size_t end) {
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
-      for (std::size_t i = begin; i < end; ++i) {
-        RTCRay query;
-        embree::set_ray(query, rays[i]);
-        rtcOccluded1(scene_.get(), &context, &query);
-        // Embree marks an occluded ray by setting tfar to -inf.
-        occluded[i] = query.tfar == -std::numeric_limits<float>::infinity() ? 1 : 0;
-      }
-    });
+    tracer_.occluded(rays, occluded);
   }
 
   AccelStats stats() const override { return stats_; }
@@ -79,9 +53,7 @@ class EmbreeTracer final : public Accelerator {
   }
 
  private:
-  unsigned threads_ = 0;
-  embree::Device device_;
-  embree::Scene scene_;                 // after device_: released first
+  embree::SceneTracer tracer_;
   std::vector<std::uint32_t> to_mesh_;  // Embree primID -> mesh triangle index
   AccelStats stats_;
 };

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "bench/random_stream.hpp"
+#include "rtaccel/gen/hemisphere.hpp"
 
 namespace rtaccel::bench {
 namespace {
@@ -35,28 +36,6 @@ Matrix3 rotation(Vec3f axis, float angle) {
   return {{{t * x * x + c, t * x * y - s * z, t * x * z + s * y},
            {t * x * y + s * z, t * y * y + c, t * y * z - s * x},
            {t * x * z - s * y, t * y * z + s * x, t * z * z + c}}};
-}
-
-// Orthonormal basis around a unit normal (Duff et al. 2017).
-void basis(Vec3f n, Vec3f& t, Vec3f& b) {
-  const float sign = n.z >= 0.0f ? 1.0f : -1.0f;
-  const float a = -1.0f / (sign + n.z);
-  const float c = n.x * n.y * a;
-  t = {1.0f + sign * n.x * n.x * a, sign * c, -sign * n.x};
-  b = {c, sign + n.y * n.y * a, -n.y};
-}
-
-// Cosine-weighted about n (Malley: a point uniform in the disk, lifted).
-Vec3f cosine_direction(RandomStream& random, Vec3f n) {
-  Vec3f t, b;
-  basis(n, t, b);
-  for (;;) {
-    const float x = float(random.uniform(-1, 1)), y = float(random.uniform(-1, 1));
-    if (x * x + y * y >= 1.0f) continue;
-    const float z = std::sqrt(std::max(0.0f, 1.0f - x * x - y * y));
-    const Vec3f d = normalize(t * x + b * y + n * z);
-    if (dot(d, n) > 0.0f && is_finite(d)) return d;
-  }
 }
 
 }  // namespace
@@ -174,7 +153,14 @@ std::vector<Ray> forest_secondary_rays(const Forest& forest, unsigned frame, con
     // Lifted off the surface by some 32 float ulps of its coordinates.
     const float offset = 4e-6f * std::max(1.0f, max_abs_component(p));
     ray.org = p + n * offset;
-    ray.dir = bounce == ForestBounce::diffuse ? cosine_direction(random, n) : kSun;
+    // Rejection from the square: a point uniform in the unit disk.
+    const auto disk_point = [&](float& x, float& y) {
+      do {
+        x = float(random.uniform(-1, 1));
+        y = float(random.uniform(-1, 1));
+      } while (x * x + y * y >= 1.0f);
+    };
+    ray.dir = bounce == ForestBounce::diffuse ? gen::cosine_direction(n, disk_point) : kSun;
     if (!is_finite(ray.org) || !is_finite(ray.dir)) ray = Ray{{0, 10, 0}, 0, {0, -1, 0}};
   }
   return rays;

@@ -5,6 +5,7 @@
 // from the portable source in random.hpp, so a seed gives the same rays
 // everywhere (given the same primary hits).
 #include "rtaccel/gen/ray_generators.hpp"
+#include "rtaccel/gen/hemisphere.hpp"
 
 #include <algorithm>
 #include <array>
@@ -133,31 +134,6 @@ bool surface_point(const TraceTarget& target, const Ray& ray, const Hit& hit, Su
   return true;
 }
 
-// Orthonormal basis around a unit normal (Duff et al. 2017, "Building an
-// orthonormal basis, revisited"); arithmetic only.
-void basis(Vec3f n, Vec3f& t, Vec3f& b) {
-  const float sign = n.z >= 0.0f ? 1.0f : -1.0f;
-  const float a = -1.0f / (sign + n.z);
-  const float c = n.x * n.y * a;
-  t = {1.0f + sign * n.x * n.x * a, sign * c, -sign * n.x};
-  b = {c, sign + n.y * n.y * a, -n.y};
-}
-
-// Cosine-weighted direction about n by Malley's method: a point uniform in
-// the unit disk lifted onto the hemisphere. Redrawn in the rare case that
-// rounding leaves it not strictly above the surface.
-Vec3f cosine_direction(Random& random, Vec3f n) {
-  Vec3f t, b;
-  basis(n, t, b);
-  for (;;) {
-    float x = 0, y = 0;
-    random.in_disk(x, y);
-    const float z = std::sqrt(std::max(0.0f, 1.0f - x * x - y * y));
-    const Vec3f d = normalize(t * x + b * y + n * z);
-    if (dot(d, n) > 0.0f && is_finite(d)) return d;
-  }
-}
-
 Ray random_ray(Random& random, const SceneFrame& frame) {
   Ray ray;
   ray.org = random.in_box(frame.box.min, frame.box.max);
@@ -257,7 +233,7 @@ std::vector<Ray> generate_rays(RayKind kind, const TraceTarget& target, const Ra
       if (hit) {
         Ray ray;
         ray.org = surface.position + surface.normal * offset;
-        ray.dir = cosine_direction(random, surface.normal);
+        ray.dir = cosine_direction(surface.normal, [&](float& x, float& y) { random.in_disk(x, y); });
         ray.tmin = 0.0f;
         ray.tmax = kInf;
         rays[i] = ray;

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "detail/format_guards.hpp"
+#include "detail/json_duplicate_keys.hpp"
 #include "detail/text_scan.hpp"
 #include "rtaccel/io/io_error.hpp"
 
@@ -93,25 +94,10 @@ void guard_gltf(const fs::path& file, std::string_view data) {
                             " levels deep (Assimp 5.2 would overflow its stack)");
   // Assimp's JSON reader takes the first of two equal keys, this one the
   // last: refuse files where that could make a difference.
-  std::vector<std::vector<std::string>> keys;
-  bool duplicate_key = false;
-  const auto on_event = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
-    using Event = nlohmann::json::parse_event_t;
-    if (event == Event::object_start) {
-      keys.emplace_back();
-    } else if (event == Event::object_end) {
-      if (!keys.empty()) keys.pop_back();
-    } else if (event == Event::key && !keys.empty() && parsed.is_string()) {
-      const std::string& key = parsed.get_ref<const std::string&>();
-      auto& seen = keys.back();
-      if (std::find(seen.begin(), seen.end(), key) != seen.end()) duplicate_key = true;
-      seen.push_back(key);
-    }
-    return true;
-  };
-  const nlohmann::json root = nlohmann::json::parse(json.begin(), json.end(), on_event, false);
+  detail::DuplicateKeyFinder keys;
+  const nlohmann::json root = nlohmann::json::parse(json.begin(), json.end(), keys.callback(), false);
   if (root.is_discarded()) throw IoError(file, "glTF: not valid JSON");
-  if (duplicate_key) throw IoError(file, "glTF: a JSON object has the same key twice");
+  if (keys.found()) throw IoError(file, "glTF: a JSON object has the same key twice");
   if (!root.is_object()) throw IoError(file, "glTF: the JSON is not an object");
 
   bool version1 = false;

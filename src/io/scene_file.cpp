@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "detail/file_access.hpp"
+#include "detail/json_duplicate_keys.hpp"
 #include "detail/scene_checks.hpp"
 #include "detail/text_scan.hpp"
 #include "rtaccel/gen/scene_generators.hpp"
@@ -86,32 +87,17 @@ std::string describe(const json& value) {
 // Parses the text, refusing an object with the same key twice (which
 // nlohmann would resolve silently, to the last one).
 json parse_unique_keys(const fs::path& file, const std::string& text) {
-  std::vector<std::vector<std::string>> keys;
-  std::string duplicate;
-  const auto on_event = [&](int, json::parse_event_t event, json& parsed) {
-    using Event = json::parse_event_t;
-    if (event == Event::object_start) {
-      keys.emplace_back();
-    } else if (event == Event::object_end) {
-      if (!keys.empty()) keys.pop_back();
-    } else if (event == Event::key && !keys.empty() && parsed.is_string()) {
-      const std::string& key = parsed.get_ref<const std::string&>();
-      auto& seen = keys.back();
-      if (duplicate.empty() && std::find(seen.begin(), seen.end(), key) != seen.end()) duplicate = key;
-      seen.push_back(key);
-    }
-    return true;
-  };
+  detail::DuplicateKeyFinder keys;
   json root;
   try {
-    root = json::parse(text, on_event, true);
+    root = json::parse(text, keys.callback(), true);
   } catch (const json::parse_error& e) {
     std::string message = e.what();
     if (const std::size_t close = message.find("] "); message.rfind("[json.exception", 0) == 0 && close != std::string::npos)
       message.erase(0, close + 2);
     throw IoError(file, "not valid JSON: " + printable(message, 200));
   }
-  if (!duplicate.empty()) throw IoError(file, "a JSON object has the key \"" + printable(duplicate) + "\" twice");
+  if (keys.found()) throw IoError(file, "a JSON object has the key \"" + printable(keys.duplicate()) + "\" twice");
   return root;
 }
 
