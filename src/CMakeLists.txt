@@ -18,6 +18,8 @@ add_library(rtaccel
   bvh/wide_accelerator.cpp
   bvh/wide_kernel_portable.cpp
   bvh/wide_kernel_avx2.cpp
+  bvh/wide_kernel_avx512.cpp
+  bvh/ray_order.cpp
   grid/grid_builder.cpp
   grid/grid_accelerator.cpp
   scene/affine.cpp

@@ -35,6 +35,32 @@ void for_each_ray_parallel(unsigned threads, std::size_t count, RayFunction&& tr
   });
 }
 
+// Runs body() in an arena of `threads` threads (0: every hardware thread),
+// or on the calling thread when threads is 1; body() runs parallel loops
+// with for_each_range_in_arena.
+template <class Body>
+void run_in_arena(unsigned threads, Body&& body) {
+  if (threads == 1) {
+    body();
+    return;
+  }
+  tbb::task_arena arena(threads == 0 ? tbb::task_arena::automatic : static_cast<int>(threads));
+  arena.execute(body);
+}
+
+// trace_range(begin, end) over [0, count) in ranges of about rays_per_task,
+// in the current arena; on the calling thread alone when !parallel.
+template <class RangeFunction>
+void for_each_range_in_arena(bool parallel, std::size_t count, std::size_t rays_per_task,
+                             RangeFunction&& trace_range) {
+  if (!parallel || count <= rays_per_task) {
+    trace_range(std::size_t{0}, count);
+    return;
+  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, rays_per_task),
+                    [&](const tbb::blocked_range<std::size_t>& range) { trace_range(range.begin(), range.end()); });
+}
+
 inline void check_batch_sizes(std::size_t rays, std::size_t results) {
   if (rays != results)
     throw std::invalid_argument("batch query: " + std::to_string(rays) + " rays but room for " +

@@ -19,6 +19,10 @@ namespace rtaccel::detail {
 //   void intersect_counting(TriangleTest, const Ray*, Hit*, RayCost*, std::size_t) const;
 //   void intersect_filtered(TriangleTest, const Ray*, Hit*, std::size_t, const HitFilter&) const;
 //   void occluded_filtered(TriangleTest, const Ray*, std::uint8_t*, std::size_t, const HitFilter&) const;
+// optionally whole-batch calls, which then trace intersect() and occluded()
+// (a tracer that reorders its rays needs the whole batch, not ranges),
+//   void intersect_batch(TriangleTest, unsigned threads, std::span<const Ray>, std::span<Hit>) const;
+//   void occluded_batch(TriangleTest, unsigned threads, std::span<const Ray>, std::span<std::uint8_t>) const;
 // and, if the structure can be refitted,
 //   bool can_refit() const;
 //   template <class Visit> void for_each_triangle_id(Visit&&) const;
@@ -35,15 +39,23 @@ class StructureAccelerator final : public Accelerator {
 
   void intersect(std::span<const Ray> rays, std::span<Hit> hits) const override {
     check_batch_sizes(rays.size(), hits.size());
-    for_each_ray_parallel(threads_, rays.size(), [&](std::size_t begin, std::size_t end) {
-      tracer_.intersect(test_, rays.data() + begin, hits.data() + begin, end - begin);
-    });
+    if constexpr (kTracesBatches) {
+      tracer_.intersect_batch(test_, threads_, rays, hits);
+    } else {
+      for_each_ray_parallel(threads_, rays.size(), [&](std::size_t begin, std::size_t end) {
+        tracer_.intersect(test_, rays.data() + begin, hits.data() + begin, end - begin);
+      });
+    }
   }
   void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const override {
     check_batch_sizes(rays.size(), occluded.size());
-    for_each_ray_parallel(threads_, rays.size(), [&](std::size_t begin, std::size_t end) {
-      tracer_.occluded(test_, rays.data() + begin, occluded.data() + begin, end - begin);
-    });
+    if constexpr (kTracesBatches) {
+      tracer_.occluded_batch(test_, threads_, rays, occluded);
+    } else {
+      for_each_ray_parallel(threads_, rays.size(), [&](std::size_t begin, std::size_t end) {
+        tracer_.occluded(test_, rays.data() + begin, occluded.data() + begin, end - begin);
+      });
+    }
   }
   void intersect_counting(std::span<const Ray> rays, std::span<Hit> hits, std::span<RayCost> costs) const override {
     check_batch_sizes(rays.size(), hits.size());
@@ -94,6 +106,11 @@ class StructureAccelerator final : public Accelerator {
  private:
   static constexpr bool kRefittable = requires(Tracer& tracer, const TriangleMesh& mesh) {
     tracer.refit(mesh, 1u);
+  };
+  static constexpr bool kTracesBatches = requires(const Tracer& tracer, std::span<const Ray> rays,
+                                                  std::span<Hit> hits, std::span<std::uint8_t> occluded) {
+    tracer.intersect_batch(TriangleTest::watertight, 1u, rays, hits);
+    tracer.occluded_batch(TriangleTest::watertight, 1u, rays, occluded);
   };
 
   Tracer tracer_;

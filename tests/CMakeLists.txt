@@ -15,12 +15,16 @@ add_executable(rtaccel_core_tests
   core/sah_builders_test.cpp
   core/spatial_split_test.cpp
   core/wide_bvh_test.cpp
+  core/ordered_batch_test.cpp
   core/scene_test.cpp
   core/refit_test.cpp
   core/hit_filter_test.cpp
   core/scene_update_test.cpp
 )
 target_link_libraries(rtaccel_core_tests PRIVATE rtaccel rtaccel_io GTest::gtest_main)
+# ordered_batch_test checks the batch ordering of src/bvh/ray_order.hpp, an
+# internal header.
+target_include_directories(rtaccel_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # The real closed meshes of the leak test (scripts/fetch-meshes.sh); found
 # from the source tree, not the working directory. Skipped where absent.
 target_compile_definitions(rtaccel_core_tests PRIVATE

@@ -1,12 +1,15 @@
 #include "wide_accelerator.hpp"
 
 #include <chrono>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "../structure_accelerator.hpp"
 #include "rtaccel/bvh/binned_sah_builder.hpp"
 #include "rtaccel/bvh/refit.hpp"
 #include "rtaccel/bvh/wide_bvh.hpp"
+#include "ordered_batch.hpp"
 #include "wide_kernels.hpp"
 
 namespace rtaccel::bvh {
@@ -20,6 +23,25 @@ struct WideTracer {
   WideBvh<Width> bvh;
   WideKernels<Width> kernels;
 
+  // The batch API: the batch in traversal order (ordered_batch.hpp), the
+  // ordering's cost included.
+  void intersect_batch(TriangleTest test, unsigned threads, std::span<const Ray> rays, std::span<Hit> hits) const {
+    trace_ordered_batch(
+        threads, rays, hits.data(),
+        [&](const Ray* some, Hit* out, std::size_t count) { kernels.intersect(bvh, test, some, out, count); },
+        [&](const Ray* all, const std::uint32_t* order, std::size_t count, Hit* out) {
+          kernels.intersect_ordered(bvh, test, all, order, count, out);
+        });
+  }
+  void occluded_batch(TriangleTest test, unsigned threads, std::span<const Ray> rays,
+                      std::span<std::uint8_t> occluded) const {
+    trace_ordered_batch(
+        threads, rays, occluded.data(),
+        [&](const Ray* some, std::uint8_t* out, std::size_t count) { kernels.occluded(bvh, test, some, out, count); },
+        [&](const Ray* all, const std::uint32_t* order, std::size_t count, std::uint8_t* out) {
+          kernels.occluded_ordered(bvh, test, all, order, count, out);
+        });
+  }
   void intersect(TriangleTest test, const Ray* rays, Hit* hits, std::size_t count) const {
     kernels.intersect(bvh, test, rays, hits, count);
   }

@@ -5,7 +5,14 @@
 
 namespace rtaccel::bvh {
 
-const char* to_string(WideIsa isa) { return isa == WideIsa::avx2 ? "avx2" : "portable"; }
+const char* to_string(WideIsa isa) {
+  switch (isa) {
+    case WideIsa::avx512: return "avx512";
+    case WideIsa::avx2: return "avx2";
+    case WideIsa::portable: break;
+  }
+  return "portable";
+}
 
 bool cpu_has_avx2() {
 #if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
@@ -15,14 +22,31 @@ bool cpu_has_avx2() {
 #endif
 }
 
+bool cpu_has_avx512() {
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+  return wide_avx512::compiled() && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("avx512f") &&
+         __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
+         __builtin_cpu_supports("avx512bw");
+#else
+  return false;
+#endif
+}
+
 WideIsa resolve_wide_isa(const std::string& name) {
-  if (name == "auto") return cpu_has_avx2() ? WideIsa::avx2 : WideIsa::portable;
+  if (name == "auto") {
+    if (cpu_has_avx512()) return WideIsa::avx512;
+    return cpu_has_avx2() ? WideIsa::avx2 : WideIsa::portable;
+  }
   if (name == "portable") return WideIsa::portable;
   if (name == "avx2") {
     if (!cpu_has_avx2()) throw InvalidOptions("wide_isa avx2: this CPU (or build) has no AVX2");
     return WideIsa::avx2;
   }
-  throw InvalidOptions("wide_isa must be auto, portable or avx2, got '" + name + "'");
+  if (name == "avx512") {
+    if (!cpu_has_avx512()) throw InvalidOptions("wide_isa avx512: this CPU (or build) has no AVX-512 (F, DQ, VL, BW)");
+    return WideIsa::avx512;
+  }
+  throw InvalidOptions("wide_isa must be auto, portable, avx2 or avx512, got '" + name + "'");
 }
 
 template <int Width>

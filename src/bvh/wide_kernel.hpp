@@ -264,9 +264,7 @@ bool walk_any(const WideBvh<Width>& bvh, const Ray& input, const Filter& filter 
 // direction component (it scales by a power of two and clamps), so the
 // input's signs pick the walk. A NaN tmin takes the general walk, which
 // rejects the ray.
-inline int ray_octant(const Ray& ray) {
-  return (std::signbit(ray.dir.x) ? 1 : 0) | (std::signbit(ray.dir.y) ? 2 : 0) | (std::signbit(ray.dir.z) ? 4 : 0);
-}
+inline int ray_octant(const Ray& ray) { return direction_octant(ray.dir); }
 
 template <int Width, class Test, class Counters, class Filter = AcceptEveryHit>
 Hit trace_closest(const WideBvh<Width>& bvh, const Ray& ray, Counters& counters, const Filter& filter = {}) {
@@ -305,6 +303,44 @@ void intersect_rays(const WideBvh<Width>& bvh, TriangleTest test, const Ray* ray
     for (std::size_t i = 0; i < count; ++i) hits[i] = trace_closest<Width, MollerTrumboreTest>(bvh, rays[i], counters);
   } else {
     for (std::size_t i = 0; i < count; ++i) hits[i] = trace_closest<Width, WatertightTest>(bvh, rays[i], counters);
+  }
+}
+
+// Rays of a batch in traversal order (ray_order.hpp): rays[order[i]] for
+// i < count, each result to its ray's index. The rays a few steps ahead are
+// prefetched: in this order they are scattered over the caller's array.
+inline constexpr std::size_t kOrderedPrefetchDistance = 8;
+
+template <int Width>
+void intersect_rays_ordered(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays,
+                            const std::uint32_t* order, std::size_t count, Hit* hits) {
+  NoTraversalCounters counters;
+  const auto each = [&]<class Test>() {
+    for (std::size_t i = 0; i < count; ++i) {
+      if (i + kOrderedPrefetchDistance < count) __builtin_prefetch(rays + order[i + kOrderedPrefetchDistance]);
+      hits[order[i]] = trace_closest<Width, Test>(bvh, rays[order[i]], counters);
+    }
+  };
+  if (test == TriangleTest::moller_trumbore) {
+    each.template operator()<MollerTrumboreTest>();
+  } else {
+    each.template operator()<WatertightTest>();
+  }
+}
+
+template <int Width>
+void occluded_rays_ordered(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays,
+                           const std::uint32_t* order, std::size_t count, std::uint8_t* occluded) {
+  const auto each = [&]<class Test>() {
+    for (std::size_t i = 0; i < count; ++i) {
+      if (i + kOrderedPrefetchDistance < count) __builtin_prefetch(rays + order[i + kOrderedPrefetchDistance]);
+      occluded[order[i]] = trace_any<Width, Test>(bvh, rays[order[i]]);
+    }
+  };
+  if (test == TriangleTest::moller_trumbore) {
+    each.template operator()<MollerTrumboreTest>();
+  } else {
+    each.template operator()<WatertightTest>();
   }
 }
 

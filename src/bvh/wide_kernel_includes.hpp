@@ -6,6 +6,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <limits>
+#include <new>
+#include <type_traits>
 #include <utility>
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -17,4 +20,5 @@
 #include "rtaccel/bvh/wide_bvh.hpp"
 #include "rtaccel/ray_box.hpp"
 #include "rtaccel/triangle.hpp"
+#include "ray_order.hpp"
 #include "wide_kernels.hpp"

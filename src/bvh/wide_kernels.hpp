@@ -18,6 +18,11 @@ struct WideKernels {
   void (*intersect_filtered)(const WideBvh<Width>&, TriangleTest, const Ray*, Hit*, std::size_t, const HitFilter&);
   void (*occluded_filtered)(const WideBvh<Width>&, TriangleTest, const Ray*, std::uint8_t*, std::size_t,
                             const HitFilter&);
+  // rays[order[i]] for i < count, in that order (ray_order.hpp): hits[order[i]], occluded[order[i]].
+  void (*intersect_ordered)(const WideBvh<Width>&, TriangleTest, const Ray*, const std::uint32_t* order, std::size_t,
+                            Hit*);
+  void (*occluded_ordered)(const WideBvh<Width>&, TriangleTest, const Ray*, const std::uint32_t* order, std::size_t,
+                           std::uint8_t*);
 };
 
 namespace wide_portable {
@@ -32,9 +37,20 @@ template <int Width>
 WideKernels<Width> kernels();
 }  // namespace wide_avx2
 
+namespace wide_avx512 {
+bool compiled();
+template <int Width>
+WideKernels<Width> kernels();
+}  // namespace wide_avx512
+
 template <int Width>
 WideKernels<Width> wide_kernels(WideIsa isa) {
-  return isa == WideIsa::avx2 ? wide_avx2::kernels<Width>() : wide_portable::kernels<Width>();
+  switch (isa) {
+    case WideIsa::avx512: return wide_avx512::kernels<Width>();
+    case WideIsa::avx2: return wide_avx2::kernels<Width>();
+    case WideIsa::portable: break;
+  }
+  return wide_portable::kernels<Width>();
 }
 
 }  // namespace rtaccel::bvh

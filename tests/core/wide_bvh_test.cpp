@@ -149,6 +149,12 @@ TEST(WideBvhCollapse, TinyAndEmptyMeshes) {
   check_invariants<4>(test::make_cube(-1, 1), options);
 }
 
+bool isa_available(const std::string& isa) {
+  if (isa == "avx2") return bvh::cpu_has_avx2();
+  if (isa == "avx512") return bvh::cpu_has_avx512();
+  return true;
+}
+
 struct KernelCase {
   std::string accel;
   std::string isa;
@@ -163,7 +169,7 @@ std::string kernel_case_name(const KernelCase& c) {
 std::vector<KernelCase> kernel_cases() {
   std::vector<KernelCase> cases;
   for (const char* accel : {"bvh4", "bvh8"})
-    for (const char* isa : {"portable", "avx2"})
+    for (const char* isa : {"portable", "avx2", "avx512"})
       for (TriangleTest test : {TriangleTest::watertight, TriangleTest::moller_trumbore})
         cases.push_back({accel, isa, test});
   return cases;
@@ -175,7 +181,7 @@ class WideKernel : public ::testing::TestWithParam<KernelCase> {};
 // and barycentrics (closest), the same occlusion (any), on every ray kind.
 TEST_P(WideKernel, AgreesWithNaiveBitForBit) {
   const KernelCase kernel = GetParam();
-  if (kernel.isa == "avx2" && !bvh::cpu_has_avx2()) GTEST_SKIP() << "no AVX2 on this CPU or build";
+  if (!isa_available(kernel.isa)) GTEST_SKIP() << "no " << kernel.isa << " on this CPU or build";
   for (const TriangleMesh& mesh : {gen::clustered_triangles(3000, 5), gen::uniform_triangles(3000, 6)}) {
     BuildOptions options;
     options.accel = kernel.accel;
@@ -225,8 +231,8 @@ TEST(WideKernelEdges, RayAlongASharedEdgeHitsLikeNaive) {
   const Hit want = reference.intersect<WatertightTest>(ray);
   ASSERT_TRUE(want.is_hit());
   for (const char* accel : {"bvh4", "bvh8"}) {
-    for (const char* isa : {"portable", "avx2"}) {
-      if (std::string(isa) == "avx2" && !bvh::cpu_has_avx2()) continue;
+    for (const char* isa : {"portable", "avx2", "avx512"}) {
+      if (!isa_available(isa)) continue;
       BuildOptions options;
       options.accel = accel;
       options.wide_isa = isa;

@@ -72,12 +72,14 @@ struct alignas(32) WideNode {
 };
 static_assert(sizeof(WideNode<4>) == 128 && sizeof(WideNode<8>) == 224);
 
-// Which kernel traces a wide BVH. "auto" picks avx2 where the CPU has it.
-enum class WideIsa { portable, avx2 };
+// Which kernel traces a wide BVH. "auto" picks the widest the CPU has.
+// avx512 needs AVX-512 F, DQ, VL and BW.
+enum class WideIsa { portable, avx2, avx512 };
 const char* to_string(WideIsa isa);
 bool cpu_has_avx2();
-// "auto", "portable" or "avx2"; throws InvalidOptions for anything else, or
-// for avx2 on a CPU (or build) without it.
+bool cpu_has_avx512();
+// "auto", "portable", "avx2" or "avx512"; throws InvalidOptions for anything
+// else, or for a kernel this CPU (or build) lacks.
 WideIsa resolve_wide_isa(const std::string& name);
 
 template <int Width>

@@ -103,8 +103,8 @@ void add_build_options(CLI::App& app, BuildOptions& options, bool with_accel) {
       ->check(finite_validator())
       ->capture_default_str();
   app.add_option("--wide-isa", options.wide_isa,
-                 "bvh4/bvh8: SIMD kernel (auto = avx2 where the CPU has it, else portable)")
-      ->check(CLI::IsMember({"auto", "portable", "avx2"}))
+                 "bvh4/bvh8: SIMD kernel (auto = the widest the CPU has: avx512, avx2, portable)")
+      ->check(CLI::IsMember({"auto", "portable", "avx2", "avx512"}))
       ->capture_default_str();
   app.add_option("--grid-lambda", options.grid_lambda,
                  "Grid: about this many cells per triangle")
