@@ -21,6 +21,7 @@
 
 #include "fuzz_scene.hpp"
 #include "rtaccel/accelerator.hpp"
+#include "rtaccel/bvh/wide_bvh.hpp"
 #include "rtaccel/naive/naive.hpp"
 
 namespace {
@@ -144,12 +145,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const Aabb scene_bounds = scene.mesh.bounds();  // of the valid triangles
   if (std::getenv("RTACCEL_FUZZ_SHOW") != nullptr) show_scene(scene, valid, expected);
 
-  // Every accelerator with its default kernel, and the wide BVHs' portable
-  // kernel too (the default is AVX2 where the CPU has it).
+  // Every accelerator with its default kernel, and the wide BVHs' other
+  // kernels too (the default is the widest the CPU has).
   std::vector<std::pair<std::string, std::string>> structures;
   for (const std::string& name : accelerator_names()) structures.emplace_back(name, "auto");
-  structures.emplace_back("bvh4", "portable");
-  structures.emplace_back("bvh8", "portable");
+  for (const char* wide : {"bvh4", "bvh8"}) {
+    structures.emplace_back(wide, "portable");
+    if (bvh::cpu_has_avx512()) structures.emplace_back(wide, "avx2");
+  }
+
+  // The scene's rays again, repeated into a batch large enough to be traced
+  // in traversal order (src/bvh/ordered_batch.hpp): every copy must get its
+  // ray's answer.
+  constexpr std::size_t kRepeatedBatch = 160;
+  std::vector<Ray> repeated;
+  if (n > 0)
+    for (std::size_t i = 0; repeated.size() < kRepeatedBatch; ++i) repeated.push_back(scene.rays[i % n]);
   for (const auto& [name, wide_isa] : structures) {
     scene.options.accel = name;
     scene.options.wide_isa = wide_isa;
@@ -179,6 +190,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (occluded[i] != expected_occluded[i])
         disagreement(scene, label, i, "occluded " + std::to_string(occluded[i]) + ", naive says " +
                                          std::to_string(expected_occluded[i]), &expected[i]);
+    }
+    std::vector<Hit> repeated_hits(repeated.size());
+    std::vector<std::uint8_t> repeated_occluded(repeated.size(), 2);
+    accel->intersect(repeated, repeated_hits);
+    accel->occluded(repeated, repeated_occluded);
+    for (std::size_t copy = 0; copy < repeated.size(); ++copy) {
+      const std::size_t i = copy % n;
+      if (!same_bits(repeated_hits[copy], hits[i]))
+        disagreement(scene, label, i, "closest hit in a large batch differs", &hits[i], &repeated_hits[copy]);
+      if (repeated_occluded[copy] != occluded[i])
+        disagreement(scene, label, i, "occluded in a large batch differs", &expected[i]);
     }
   }
   return 0;

@@ -43,9 +43,10 @@ struct BuildOptions {
   // than triangles); 0 turns spatial splits off.
   float spatial_split_budget = 0.25f;
 
-  // Wide BVHs (bvh4, bvh8): which SIMD kernel traces them. "auto" takes
-  // AVX2 where the CPU has it, else "portable" (SSE2 on x86-64, plain code
-  // elsewhere); "avx2" on a CPU without it is an error.
+  // Wide BVHs (bvh4, bvh8): which SIMD kernel traces them. "auto" takes the
+  // widest the CPU has: "avx512" (F, DQ, VL, BW), else "avx2", else
+  // "portable" (SSE2 on x86-64, plain code elsewhere); naming a kernel the
+  // CPU lacks is an error.
   std::string wide_isa = "auto";
 
   // Uniform grid: about grid_lambda * triangles cells (Cleary and Wyvill 1988),
