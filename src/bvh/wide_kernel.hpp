@@ -307,8 +307,9 @@ void intersect_rays(const WideBvh<Width>& bvh, TriangleTest test, const Ray* ray
 }
 
 // Rays of a batch in traversal order (ray_order.hpp): rays[order[i]] for
-// i < count, each result to its ray's index. The rays a few steps ahead are
-// prefetched: in this order they are scattered over the caller's array.
+// i < count, each result to its ray's index. The rays and result slots a
+// few steps ahead are prefetched: in this order they are scattered over the
+// caller's arrays.
 inline constexpr std::size_t kOrderedPrefetchDistance = 8;
 
 template <int Width>
@@ -317,7 +318,10 @@ void intersect_rays_ordered(const WideBvh<Width>& bvh, TriangleTest test, const 
   NoTraversalCounters counters;
   const auto each = [&]<class Test>() {
     for (std::size_t i = 0; i < count; ++i) {
-      if (i + kOrderedPrefetchDistance < count) __builtin_prefetch(rays + order[i + kOrderedPrefetchDistance]);
+      if (i + kOrderedPrefetchDistance < count) {
+        __builtin_prefetch(rays + order[i + kOrderedPrefetchDistance]);
+        __builtin_prefetch(hits + order[i + kOrderedPrefetchDistance], 1);
+      }
       hits[order[i]] = trace_closest<Width, Test>(bvh, rays[order[i]], counters);
     }
   };
@@ -333,7 +337,10 @@ void occluded_rays_ordered(const WideBvh<Width>& bvh, TriangleTest test, const R
                            const std::uint32_t* order, std::size_t count, std::uint8_t* occluded) {
   const auto each = [&]<class Test>() {
     for (std::size_t i = 0; i < count; ++i) {
-      if (i + kOrderedPrefetchDistance < count) __builtin_prefetch(rays + order[i + kOrderedPrefetchDistance]);
+      if (i + kOrderedPrefetchDistance < count) {
+        __builtin_prefetch(rays + order[i + kOrderedPrefetchDistance]);
+        __builtin_prefetch(occluded + order[i + kOrderedPrefetchDistance], 1);
+      }
       occluded[order[i]] = trace_any<Width, Test>(bvh, rays[order[i]]);
     }
   };
