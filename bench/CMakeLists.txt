@@ -17,6 +17,7 @@ add_library(rtaccel_bench STATIC
   statistics.cpp
   ratios.cpp
   embree_run.cpp
+  embree_accelerator.cpp
   pictures.cpp
   json_fields.cpp
   # The animation section: motions, the forest, the threshold table, the chart.

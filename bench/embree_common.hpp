@@ -1,12 +1,11 @@
 // What every Embree-backed part of the bench shares: the device (with the
-// bench's thread count and error reporting), the ray conversion, and batches
-// split over a oneTBB arena exactly as rtaccel splits its own. Included only
+// bench's thread count and error reporting), the ray conversion, and the
+// one-ray-at-a-time queries over batches split as rtaccel splits its own
+// (ray_split.hpp). Included only
 // by the files compiled with Embree (embree_tracer.cpp, embree_dynamic.cpp).
 #pragma once
 
 #include <embree3/rtcore.h>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -20,27 +19,12 @@
 #include <vector>
 
 #include "bench/embree_tracer.hpp"
+#include "bench/ray_split.hpp"
 #include "rtaccel/accelerator.hpp"
 #include "rtaccel/geometry.hpp"
 #include "rtaccel/mesh.hpp"
 
 namespace rtaccel::bench::embree {
-
-// The same grain as rtaccel's own batches (src/batch.hpp).
-inline constexpr std::size_t kRaysPerTask = 256;
-
-template <class RangeFunction>
-void for_each_ray(unsigned threads, std::size_t count, RangeFunction&& trace_range) {
-  if (threads == 1 || count <= kRaysPerTask) {
-    trace_range(std::size_t{0}, count);
-    return;
-  }
-  tbb::task_arena arena(threads == 0 ? tbb::task_arena::automatic : int(threads));
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, kRaysPerTask),
-                      [&](const tbb::blocked_range<std::size_t>& range) { trace_range(range.begin(), range.end()); });
-  });
-}
 
 // rtcCommitScene inside an arena of the requested size, as rtaccel's builders run.
 inline void commit_scene(RTCScene scene, unsigned threads) {
@@ -206,6 +190,43 @@ inline TriangleGeometry new_triangle_geometry(Device& device, const TriangleMesh
   return made;
 }
 
+// rtcIntersect1 per ray over the batch, on `threads` threads; `to_hit` turns
+// Embree's answer into rtaccel's Hit.
+template <class ToHit>
+void intersect_each(RTCScene scene, unsigned threads, std::span<const Ray> rays, std::span<Hit> hits,
+                    ToHit&& to_hit) {
+  check_sizes(rays.size(), hits.size());
+  for_each_ray(threads, rays.size(), [&](std::size_t begin, std::size_t end) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    for (std::size_t i = begin; i < end; ++i) {
+      RTCRayHit query;
+      set_ray(query.ray, rays[i]);
+      query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      query.hit.primID = RTC_INVALID_GEOMETRY_ID;
+      query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(scene, &context, &query);
+      hits[i] = query.hit.geomID == RTC_INVALID_GEOMETRY_ID ? Hit{} : to_hit(query);
+    }
+  });
+}
+
+// rtcOccluded1 per ray over the batch, on `threads` threads.
+inline void occluded_each(RTCScene scene, unsigned threads, std::span<const Ray> rays,
+                          std::span<std::uint8_t> occluded) {
+  check_sizes(rays.size(), occluded.size());
+  for_each_ray(threads, rays.size(), [&](std::size_t begin, std::size_t end) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    for (std::size_t i = begin; i < end; ++i) {
+      RTCRay query;
+      set_ray(query, rays[i]);
+      rtcOccluded1(scene, &context, &query);
+      occluded[i] = query.tfar == -std::numeric_limits<float>::infinity() ? 1 : 0;
+    }
+  });
+}
+
 // What every Embree tracer shares: a top-level scene on its own device,
 // traced one ray at a time; `to_hit` turns Embree's answer into rtaccel's Hit.
 class SceneTracer {
@@ -214,34 +235,11 @@ class SceneTracer {
 
   template <class ToHit>
   void intersect(std::span<const Ray> rays, std::span<Hit> hits, ToHit&& to_hit) const {
-    embree::check_sizes(rays.size(), hits.size());
-    embree::for_each_ray(threads, rays.size(), [&](std::size_t begin, std::size_t end) {
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
-      for (std::size_t i = begin; i < end; ++i) {
-        RTCRayHit query;
-        embree::set_ray(query.ray, rays[i]);
-        query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        query.hit.primID = RTC_INVALID_GEOMETRY_ID;
-        query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(scene.get(), &context, &query);
-        hits[i] = query.hit.geomID == RTC_INVALID_GEOMETRY_ID ? Hit{} : to_hit(query);
-      }
-    });
+    intersect_each(scene.get(), threads, rays, hits, to_hit);
   }
 
   void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const {
-    embree::check_sizes(rays.size(), occluded.size());
-    embree::for_each_ray(threads, rays.size(), [&](std::size_t begin, std::size_t end) {
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
-      for (std::size_t i = begin; i < end; ++i) {
-        RTCRay query;
-        embree::set_ray(query, rays[i]);
-        rtcOccluded1(scene.get(), &context, &query);
-        occluded[i] = query.tfar == -std::numeric_limits<float>::infinity() ? 1 : 0;
-      }
-    });
+    occluded_each(scene.get(), threads, rays, occluded);
   }
 
   void commit() {

@@ -11,7 +11,7 @@ bool embree_available() { return false; }
 
 std::string embree_version() { return {}; }
 
-std::unique_ptr<Accelerator> make_embree_tracer(const TriangleMesh&, const EmbreeOptions&) {
+std::shared_ptr<const EmbreeScene> make_embree_scene(const TriangleMesh&, const EmbreeOptions&) {
   throw std::logic_error("rtaccel was built without Embree 3");
 }
 
