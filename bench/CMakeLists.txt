@@ -20,6 +20,11 @@ add_library(rtaccel_bench STATIC
   embree_accelerator.cpp
   pictures.cpp
   json_fields.cpp
+  # The goal table: the goal structure against Embree's best query form.
+  goal_run.cpp
+  goal_probe.cpp
+  goal_cell.cpp
+  interleaved_timing.cpp
   # The animation section: motions, the forest, the threshold table, the chart.
   animation.cpp
   motions.cpp
@@ -35,6 +40,7 @@ add_library(rtaccel_bench STATIC
   animation_tables.cpp
   findings.cpp
   scene_tables.cpp
+  goal_tables.cpp
   text_table.cpp
   number_format.cpp
 )

@@ -6,6 +6,28 @@
 
 namespace rtaccel::bench {
 
+SampleAnswers closest_hit_answers(std::span<const Hit> hits, std::span<const std::size_t> sample_index) {
+  SampleAnswers answers;
+  answers.hit.reserve(sample_index.size());
+  answers.prim.reserve(sample_index.size());
+  answers.t.reserve(sample_index.size());
+  for (std::size_t i : sample_index) {
+    answers.hit.push_back(hits[i].is_hit() ? 1 : 0);
+    answers.prim.push_back(hits[i].prim);
+    answers.t.push_back(hits[i].t);
+  }
+  return answers;
+}
+
+SampleAnswers any_hit_answers(std::span<const std::uint8_t> occluded, std::span<const std::size_t> sample_index) {
+  SampleAnswers answers;
+  answers.hit.reserve(sample_index.size());
+  for (std::size_t i : sample_index) answers.hit.push_back(occluded[i]);
+  answers.prim.assign(sample_index.size(), kInvalidPrim);
+  answers.t.assign(sample_index.size(), 0.0f);
+  return answers;
+}
+
 const SampleAnswers* find_reference(const ReferenceAnswers& reference, gen::RayKind kind) {
   const auto found = reference.find(kind);
   return found == reference.end() ? nullptr : &found->second;

@@ -2,8 +2,10 @@
 // naive's, which tests every triangle and so cannot miss one.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <map>
+#include <span>
 #include <vector>
 
 #include "bench/bench.hpp"
@@ -17,6 +19,11 @@ struct SampleAnswers {
   std::vector<std::uint32_t> prim;
   std::vector<float> t;
 };
+
+// The answers of a whole set's trace on its sample rays: ray
+// sample_index[j] gives answer j.
+SampleAnswers closest_hit_answers(std::span<const Hit> hits, std::span<const std::size_t> sample_index);
+SampleAnswers any_hit_answers(std::span<const std::uint8_t> occluded, std::span<const std::size_t> sample_index);
 
 // naive's answers per ray kind, when naive runs.
 using ReferenceAnswers = std::map<gen::RayKind, SampleAnswers>;

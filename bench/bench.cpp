@@ -15,6 +15,7 @@
 #include "bench/bench.hpp"
 #include "bench/clock.hpp"
 #include "bench/embree_tracer.hpp"
+#include "bench/goal_run.hpp"
 #include "bench/json_fields.hpp"
 #include "bench/machine.hpp"
 #include "bench/scene_run.hpp"
@@ -35,6 +36,17 @@ void write_text(const std::filesystem::path& file, const std::string& text) {
   out << text;
   out.close();
   if (!out) throw io::IoError(file, "write failed");
+}
+
+// The goal table's thread counts: the requested ones in order, each once;
+// none requested: the run's own.
+std::vector<unsigned> goal_thread_counts(const std::vector<unsigned>& requested, unsigned run_threads) {
+  std::vector<unsigned> counts;
+  for (unsigned threads : requested) {
+    if (std::find(counts.begin(), counts.end(), threads) == counts.end()) counts.push_back(threads);
+  }
+  if (counts.empty()) counts.push_back(run_threads);
+  return counts;
 }
 
 // The rtaccel structures to measure, in registration order with naive first
@@ -103,6 +115,7 @@ Json run_bench(const BenchConfig& config) {
   bool embree = false;
   const std::vector<std::string> accels = chosen_accelerators(config, embree);
   if (animation_wanted(config)) check_animation_config(config.animation);
+  const bool goal = goal_wanted(config, accels, embree);
 
   std::vector<gen::RayKind> kinds;
   for (gen::RayKind kind : config.ray_kinds) {
@@ -112,6 +125,8 @@ Json run_bench(const BenchConfig& config) {
   effective.ray_kinds = kinds;
   const std::filesystem::path mesh_dir = config.mesh_dir.empty() ? default_mesh_dir() : config.mesh_dir;
   effective.scenes = config.scenes.empty() ? default_scenes(config.quick, mesh_dir) : config.scenes;
+  effective.goal.enabled = goal;
+  effective.goal.threads = goal_thread_counts(config.goal.threads, resolved_threads(config.threads));
 
   std::filesystem::path images_dir;
   if (config.write_files) {
@@ -120,7 +135,8 @@ Json run_bench(const BenchConfig& config) {
     std::filesystem::create_directories(images_dir, error);
     if (error) throw io::IoError(images_dir, "cannot create the folder: " + error.message());
   }
-  RunContext run{effective, accels, embree, Progress(config.progress), images_dir};
+  RunContext run{effective, accels, embree, Progress(config.progress), images_dir, resolved_threads(config.threads),
+                 goal};
 
   Json result;
   result["tool"] = "rtaccel bench";

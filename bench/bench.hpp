@@ -54,6 +54,38 @@ struct AnimationConfig {
 // small forest of small meshes, a few seconds in all.
 AnimationConfig quick_animation_config();
 
+// The goal table (goal_run.hpp): rtaccel's default structure through its
+// batch queries and one ray per call against Embree at its best (build
+// quality high, the fastest of its query forms and ISAs per cell), and
+// against Embree's robust mode. See docs/bench.md, "Goal table".
+struct GoalConfig {
+  // nullopt: run wherever both `accel` and Embree are measured.
+  std::optional<bool> enabled;
+  std::string accel = "bvh8";
+  // Thread counts of the cells; empty: the run's thread count only.
+  std::vector<unsigned> threads;
+  // How Embree's best form is found per cell. probe: every form and ISA
+  // traces a subset of the rays (probe_rays, in four contiguous blocks) on
+  // one thread, the fastest of probe_runs interleaved runs picks the winner
+  // for every thread count, and only the winner and rtcIntersect1 are
+  // measured on the whole set. all: every form and ISA is measured on the
+  // whole set on the cell's thread count.
+  enum class Forms { probe, all };
+  Forms forms = Forms::probe;
+  std::size_t probe_rays = 8192;
+  unsigned probe_runs = 3;
+  // Interleaved runs of every contender on the whole set (the median is
+  // reported); fewer where config.max_seconds_per_kind runs out, as for the
+  // bench's other timings.
+  unsigned repeat = 3;
+  std::string embree_quality = "high";
+  bool robust = true;  // also Embree with RTC_SCENE_FLAG_ROBUST
+  // What the issue asks of `accel` on every cell: batch / Embree's best and
+  // one ray per call / rtcIntersect1.
+  double batch_target = 1.2;
+  double single_target = 1.0;
+};
+
 struct BenchConfig {
   // Scene specs or mesh files; empty: default_scenes(quick, mesh_dir).
   std::vector<std::string> scenes;
@@ -84,6 +116,7 @@ struct BenchConfig {
   bool embree_both_isas = true;    // also try "isa=avx2" and report the faster device
   BuildOptions build;              // builder options (accel and threads are set per run)
   AnimationConfig animation;
+  GoalConfig goal;
   // Progress lines ("bench: [1/3] uniform:1000 | bvh-sah | build") go here;
   // nullptr: quiet.
   std::ostream* progress = nullptr;

@@ -68,6 +68,25 @@ Json build_options_json(const BuildOptions& build) {
   return json;
 }
 
+Json goal_config_json(const GoalConfig& goal) {
+  Json json;
+  json["accel"] = goal.accel;
+  json["threads"] = goal.threads;
+  json["embree_forms"] = goal.forms == GoalConfig::Forms::all ? "all" : "probe";
+  if (goal.forms == GoalConfig::Forms::probe) {
+    json["probe_rays"] = goal.probe_rays;
+    json["probe_runs"] = goal.probe_runs;
+    json["probe_threads"] = 1;
+  }
+  json["embree_build_quality"] = goal.embree_quality;
+  json["embree_robust"] = goal.robust;
+  json["repeat"] = goal.repeat;
+  json["statistic"] = "median";
+  json["batch_target"] = goal.batch_target;
+  json["single_target"] = goal.single_target;
+  return json;
+}
+
 Json config_json(const BenchConfig& effective, const std::vector<std::string>& accels, bool embree,
                  const std::filesystem::path& mesh_dir, unsigned threads) {
   Json cfg;
@@ -91,6 +110,7 @@ Json config_json(const BenchConfig& effective, const std::vector<std::string>& a
   cfg["embree_build_quality"] = effective.embree_quality;
   cfg["embree_device_configs"] = effective.embree_both_isas ? Json({"default", "isa=avx2"}) : Json({"default"});
   cfg["build_options"] = build_options_json(effective.build);
+  cfg["goal"] = effective.goal.enabled.value_or(false) ? goal_config_json(effective.goal) : Json(nullptr);
   return cfg;
 }
 

@@ -21,6 +21,9 @@ Json cost_json(const std::vector<RayCost>& costs);
 // "config"."build_options".
 Json build_options_json(const BuildOptions& build);
 
+// "config"."goal": the goal table's settings, its thread counts resolved.
+Json goal_config_json(const GoalConfig& goal);
+
 // "config": `effective` is the config with the scenes and ray kinds resolved
 // (defaults filled in, duplicates dropped); accels are the rtaccel structures
 // measured, naive first; threads is config.threads resolved.

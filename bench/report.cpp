@@ -7,6 +7,7 @@
 #include "bench/animation_tables.hpp"
 #include "bench/bench.hpp"
 #include "bench/findings.hpp"
+#include "bench/goal_tables.hpp"
 #include "bench/number_format.hpp"
 #include "bench/scene_tables.hpp"
 #include "bench/text_table.hpp"
@@ -97,6 +98,7 @@ std::string format_report(const Json& result) {
   out << "nodes/ray, tris/ray: boxes (grid: cells) visited and triangles tested per ray, from each structure's "
          "counting traversal (run once, untimed). x naive: throughput over naive's; x embree: throughput relative to "
          "Embree's on the same rays and threads.\n";
+  if (has_goal(result)) out << '\n' << goal_markdown(result);
   if (result.contains("animation")) out << '\n' << animation_markdown(result["animation"]);
   return out.str();
 }

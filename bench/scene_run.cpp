@@ -4,7 +4,8 @@
 // with intersect_counting once (untimed), and keep the primary costs for the
 // heat maps; finally Embree on the same rays. naive traces an evenly spaced
 // sample of each ray set, which is also the set of rays on which every other
-// structure's answers are checked against it.
+// structure's answers are checked against it. Last, the goal table
+// (goal_run.hpp), which traces the goal structure built here once more.
 #include "bench/scene_run.hpp"
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include "bench/agreement.hpp"
 #include "bench/clock.hpp"
 #include "bench/embree_run.hpp"
+#include "bench/goal_run.hpp"
 #include "bench/json_fields.hpp"
 #include "bench/pictures.hpp"
 #include "bench/ratios.hpp"
@@ -128,6 +130,7 @@ Json run_scene(const LoadedScene& loaded, const RunContext& context) {
 
   ReferenceAnswers reference;
   HeatCosts heat_costs;
+  std::unique_ptr<Accelerator> goal_accel;  // kept for the goal table
   Json results = Json::array();
   for (const std::string& name : context.accels) {
     std::unique_ptr<Accelerator> accel;
@@ -143,6 +146,7 @@ Json run_scene(const LoadedScene& loaded, const RunContext& context) {
       build_ms = ms_since(start);
     }
     results.push_back(measure_structure(name, *accel, build_ms, rays, reference, heat_costs, context));
+    if (context.goal && name == config.goal.accel) goal_accel = std::move(accel);
   }
   generator.reset();
 
@@ -151,6 +155,8 @@ Json run_scene(const LoadedScene& loaded, const RunContext& context) {
     if (!entry.is_null()) results.push_back(std::move(entry));
   }
   add_ratios(results, rays.sets);
+  if (context.goal) scene["goal"] = run_goal(mesh, rays, reference, goal_accel.get(), context);
+  goal_accel.reset();
 
   if (!context.images_dir.empty()) {
     context.progress.say("-", "pictures");

@@ -18,6 +18,8 @@ struct RunContext {
   bool embree = false;
   Progress progress;
   std::filesystem::path images_dir;  // empty: no pictures
+  unsigned threads = 1;              // config.threads resolved (0: the hardware's)
+  bool goal = false;                 // the goal table runs (goal_run.hpp)
 };
 
 struct LoadedScene {

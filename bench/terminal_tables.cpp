@@ -5,6 +5,7 @@
 
 #include "bench/animation_tables.hpp"
 #include "bench/bench.hpp"
+#include "bench/goal_tables.hpp"
 #include "bench/number_format.hpp"
 #include "bench/scene_tables.hpp"
 
@@ -26,6 +27,7 @@ std::string format_table(const Json& result) {
   }
   out << "\nnodes/ray, tris/ray: boxes (grid: cells) visited and triangles tested per " << cost_kind(kinds)
       << " ray. x naive, x embree: throughput ratio, geometric mean over the ray kinds.\n";
+  if (has_goal(result)) out << goal_text(result);
   if (result.contains("animation")) out << animation_text(result["animation"]);
   out << "Total " << significant(number_or_zero(result["wall_s"])) << " s.\n";
   return out.str();

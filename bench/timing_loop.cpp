@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <numeric>
+#include <span>
 
 #include "bench/clock.hpp"
 #include "bench/statistics.hpp"
@@ -33,20 +35,15 @@ Json trace_set(const Accelerator& accel, const RaySet& set, bool sampled, const 
   std::size_t hit_count = 0;
   for (std::size_t i = 0; i < rays.size(); ++i) hit_count += closest ? hits[i].is_hit() : occluded[i] != 0;
 
-  const std::size_t samples = sample_index.size();
-  answers.hit.assign(samples, 0);
-  answers.prim.assign(samples, kInvalidPrim);
-  answers.t.assign(samples, 0.0f);
-  for (std::size_t j = 0; j < samples; ++j) {
-    const std::size_t i = sampled ? j : sample_index[j];
-    if (closest) {
-      answers.hit[j] = hits[i].is_hit() ? 1 : 0;
-      answers.prim[j] = hits[i].prim;
-      answers.t[j] = hits[i].t;
-    } else {
-      answers.hit[j] = occluded[i];
-    }
+  // naive traced the sample itself: its answer j is its ray j.
+  std::vector<std::size_t> identity;
+  if (sampled) {
+    identity.resize(sample_index.size());
+    std::iota(identity.begin(), identity.end(), std::size_t{0});
   }
+  const std::span<const std::size_t> answer_index = sampled ? std::span<const std::size_t>(identity) : sample_index;
+  answers = closest ? closest_hit_answers(hits, answer_index) : any_hit_answers(occluded, answer_index);
+  const std::size_t samples = sample_index.size();
   std::size_t sample_hits = 0;
   for (std::uint8_t h : answers.hit) sample_hits += h;
 

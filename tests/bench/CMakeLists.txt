@@ -9,6 +9,7 @@ add_executable(rtaccel_bench_tests
   line_chart_test.cpp
   animation_test.cpp
   embree_forms_test.cpp
+  goal_test.cpp
 )
 target_link_libraries(rtaccel_bench_tests PRIVATE rtaccel_bench rtaccel_render rtaccel_io GTest::gtest_main)
 # The end-to-end cases run the rtaccel binary.

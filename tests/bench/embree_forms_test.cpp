@@ -1,6 +1,8 @@
 // Embree's query forms in the bench (embree_query_forms.hpp): every packet
 // and stream form returns rtcIntersect1's answers, hits mapped back to the
-// mesh's triangles, on ray counts whose tasks end in partial packets.
+// mesh's triangles, on ray counts whose tasks end in partial packets; and
+// the pieces of the goal table's timing that need no speed to test: the
+// probe's blocks, one ray per call, the interleaved rounds.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +13,9 @@
 
 #include "bench/bench.hpp"
 #include "bench/embree_tracer.hpp"
+#include "bench/goal_probe.hpp"
+#include "bench/interleaved_timing.hpp"
+#include "bench/one_ray_per_call.hpp"
 #include "rtaccel/accelerator.hpp"
 #include "rtaccel/gen/ray_generators.hpp"
 
@@ -132,6 +137,84 @@ TEST(EmbreeQueryNames, AFormTheDeviceLacksIsRefused) {
   EXPECT_THROW(scene->intersect(EmbreeQuery::packet16, 1, rays, hits), std::invalid_argument);
   options.query = EmbreeQuery::packet16;
   EXPECT_THROW(bench::make_embree_tracer(mesh, options), std::invalid_argument);
+}
+
+TEST(ProbeBlocks, FourAlignedBlocksOrTheWholeSet) {
+  using Blocks = std::vector<std::pair<std::size_t, std::size_t>>;
+  EXPECT_EQ(bench::probe_blocks(1000, 8192), (Blocks{{0, 1000}}));
+  EXPECT_EQ(bench::probe_blocks(8192, 8192), (Blocks{{0, 8192}}));
+  const Blocks blocks = bench::probe_blocks(65536, 8192);
+  ASSERT_EQ(blocks.size(), 4u);
+  std::size_t total = 0, previous_end = 0;
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    const auto [begin, end] = blocks[b];
+    EXPECT_EQ(begin % 256, 0u);
+    EXPECT_EQ(end - begin, 2048u);
+    EXPECT_GE(begin, previous_end);
+    // Centred in its quarter.
+    EXPECT_LE(begin, (2 * b + 1) * 65536 / 8);
+    EXPECT_GE(end, (2 * b + 1) * 65536 / 8);
+    previous_end = end;
+    total += end - begin;
+  }
+  EXPECT_EQ(total, 8192u);
+  for (std::size_t count : {10000u, 9000u, 262144u}) {
+    SCOPED_TRACE(count);
+    std::size_t previous = 0;
+    for (const auto& [begin, end] : bench::probe_blocks(count, 8192)) {
+      EXPECT_GE(begin, previous);
+      EXPECT_LT(begin, end);
+      EXPECT_LE(end, count);
+      previous = end;
+    }
+  }
+  EXPECT_EQ(bench::probe_blocks(100, 10).size(), 4u);
+}
+
+TEST(OneRayPerCall, AnswersAsTheBatch) {
+  const SceneRays rays = scene_rays("sphere:10");
+  const auto accel = rtaccel::make_accelerator(rays.mesh, rtaccel::BuildOptions{});
+  for (unsigned threads : {1u, 2u}) {
+    const bench::OneRayPerCall single(*accel, threads);
+    std::vector<Hit> batch(rays.diffuse.size()), one(rays.diffuse.size());
+    accel->intersect(rays.diffuse, batch);
+    single.intersect(rays.diffuse, one);
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+      EXPECT_EQ(one[i].prim, batch[i].prim);
+      EXPECT_EQ(one[i].t, batch[i].t);
+    }
+    std::vector<std::uint8_t> batch_blocked(rays.shadow.size()), one_blocked(rays.shadow.size());
+    accel->occluded(rays.shadow, batch_blocked);
+    single.occluded(rays.shadow, one_blocked);
+    EXPECT_EQ(one_blocked, batch_blocked);
+  }
+  std::vector<Hit> too_few(1);
+  EXPECT_THROW(bench::OneRayPerCall(*accel, 1).intersect(rays.primary, too_few), std::invalid_argument);
+}
+
+TEST(InterleavedTiming, EveryTracerRunsEachRoundAndAnswersAreKept) {
+  const SceneRays rays = scene_rays("sphere:10");
+  const auto accel = rtaccel::make_accelerator(rays.mesh, rtaccel::BuildOptions{});
+  const bench::OneRayPerCall single(*accel, 1);
+  const std::vector<const rtaccel::Accelerator*> tracers = {accel.get(), &single};
+  const std::vector<std::size_t> sample = {0, 5, 500, 1072};
+  const auto timed = bench::time_interleaved(tracers, rays.diffuse, true, 3, 1e9, sample);
+  ASSERT_EQ(timed.size(), 2u);
+  std::vector<Hit> hits(rays.diffuse.size());
+  accel->intersect(rays.diffuse, hits);
+  const std::size_t hit_count =
+      std::size_t(std::count_if(hits.begin(), hits.end(), [](const Hit& h) { return h.is_hit(); }));
+  for (const bench::TimedRuns& runs : timed) {
+    EXPECT_EQ(runs.times_ms.size(), 3u);
+    EXPECT_EQ(runs.hits, hit_count);
+    ASSERT_EQ(runs.answers.hit.size(), sample.size());
+    for (std::size_t j = 0; j < sample.size(); ++j) EXPECT_EQ(runs.answers.prim[j], hits[sample[j]].prim);
+    EXPECT_GT(bench::median_mrays_per_s(runs, rays.diffuse.size()), 0.0);
+    EXPECT_GE(bench::best_mrays_per_s(runs, rays.diffuse.size()), bench::median_mrays_per_s(runs, rays.diffuse.size()));
+  }
+  // A budget of nothing: one run each.
+  const auto once = bench::time_interleaved(tracers, rays.shadow, false, 5, 0.0, {});
+  for (const bench::TimedRuns& runs : once) EXPECT_EQ(runs.times_ms.size(), 1u);
 }
 
 }  // namespace

@@ -21,6 +21,9 @@ struct BenchArgs {
   bool no_embree_avx2 = false;
   bool animation = false;
   bool no_animation = false;
+  bool goal = false;
+  bool no_goal = false;
+  std::string embree_forms = "probe";
   CLI::App* app = nullptr;
 };
 
@@ -42,6 +45,9 @@ int run_bench_command(BenchArgs& args) {
   }
   if (args.animation) config.animation.enabled = true;
   if (args.no_animation) config.animation.enabled = false;
+  if (args.goal) config.goal.enabled = true;
+  if (args.no_goal) config.goal.enabled = false;
+  config.goal.forms = args.embree_forms == "all" ? bench::GoalConfig::Forms::all : bench::GoalConfig::Forms::probe;
   config.ray_kinds.clear();
   for (const std::string& kind : args.rays) config.ray_kinds.push_back(gen::parse_ray_kind(kind));
   config.threads = config.build.threads;
@@ -135,6 +141,30 @@ Command add_bench_command(CLI::App& root) {
                   "Animation: instances in the forest (0: no forest)")
       ->check(decimal_validator())
       ->check(CLI::Range(std::size_t{0}, std::size_t{10000000}))
+      ->capture_default_str();
+  app->add_flag("--goal", args->goal,
+                "Also run the goal table (bvh8 against Embree at its best) with chosen --accels; it runs by default "
+                "wherever bvh8 and embree are both measured");
+  app->add_flag("--no-goal", args->no_goal, "Skip the goal table")->excludes("--goal");
+  app->add_option("--goal-threads", config.goal.threads,
+                  "Goal table: comma-separated thread counts of its cells (e.g. 1,2); default the run's --threads")
+      ->delimiter(',')
+      ->check(decimal_validator())
+      ->check(CLI::Range(1u, 1024u));
+  app->add_option("--embree-forms", args->embree_forms,
+                  "Goal table: how Embree's best query form is found per cell: probe (a short probe of every form "
+                  "and ISA on a subset of the rays, then the winner and rtcIntersect1 on the whole set) or all "
+                  "(every form and ISA on the whole set)")
+      ->check(CLI::IsMember({"probe", "all"}))
+      ->capture_default_str();
+  app->add_option("--goal-repeat", config.goal.repeat,
+                  "Goal table: interleaved runs of every contender on the whole set (the median is reported)")
+      ->check(decimal_validator())
+      ->check(CLI::Range(1u, 1000u))
+      ->capture_default_str();
+  app->add_option("--goal-probe-rays", config.goal.probe_rays, "Goal table: rays of each set the probe traces")
+      ->check(decimal_validator())
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 24))
       ->capture_default_str();
   add_build_options(*app, config.build, false);
   return {app, [args] { return run_bench_command(*args); }};
