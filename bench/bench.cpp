@@ -143,6 +143,7 @@ Json run_bench(const BenchConfig& config) {
   result["timestamp"] = utc_timestamp();
   result["machine"] = machine_json(resolved_threads(config.threads));
   result["config"] = config_json(effective, accels, embree, mesh_dir, resolved_threads(config.threads));
+  result["load_average"] = {{"start", load_average()}, {"end", nullptr}};
 
   std::vector<LoadedScene> loaded = load_scenes(effective.scenes, run.progress);
   result["scenes"] = Json::array();
@@ -155,6 +156,7 @@ Json run_bench(const BenchConfig& config) {
     result["animation"] = run_animation(effective, embree, mesh_dir, images_dir, run.progress);
   }
   result["wall_s"] = ms_since(wall_start) / 1e3;
+  result["load_average"]["end"] = load_average();
 
   if (config.write_files) {
     write_text(config.out_dir / "bench.json", result.dump(2) + "\n");

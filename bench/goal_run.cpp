@@ -20,6 +20,9 @@ struct EmbreeBuild {
   std::shared_ptr<const EmbreeScene> scene;  // null when the build failed
 };
 
+// The goal's Embree scenes: every device, plain and then robust, at the
+// goal's build quality; builds_json gets each one's build time and the forms
+// its device lacks, or its error (its scene then stays null).
 std::vector<EmbreeBuild> build_embree_scenes(const TriangleMesh& mesh, const BenchConfig& config,
                                              const Progress& progress, Json& builds_json) {
   std::vector<std::string> device_configs = {""};

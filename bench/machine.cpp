@@ -68,6 +68,13 @@ std::string compiler() {
 
 }  // namespace
 
+Json load_average() {
+  std::ifstream in("/proc/loadavg");
+  double one_minute = 0;
+  if (!(in >> one_minute)) return nullptr;
+  return one_minute;
+}
+
 std::string utc_timestamp() {
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
   std::tm utc{};

@@ -11,6 +11,11 @@ namespace rtaccel::bench {
 // build type and flags, library versions.
 Json machine_json(unsigned threads);
 
+// The 1-minute load average from /proc/loadavg (runnable processes, ours
+// included), or null where there is none: how shared the machine was while
+// the figures were taken.
+Json load_average();
+
 // The current time as "2026-01-31T12:00:00Z".
 std::string utc_timestamp();
 

@@ -35,6 +35,12 @@ std::string format_report(const Json& result) {
   setup.rows.push_back({"timing", "median of up to " + std::to_string(config["repeat"].get<unsigned>()) +
                                       " runs per ray kind"});
   setup.rows.push_back({"wall time", significant(number_or_zero(result["wall_s"])) + " s"});
+  if (result.contains("load_average") && result["load_average"]["start"].is_number()) {
+    setup.rows.push_back({"load average (1 min)", significant(number_or_zero(result["load_average"]["start"])) +
+                                                      " at the start, " +
+                                                      significant(number_or_zero(result["load_average"]["end"])) +
+                                                      " at the end"});
+  }
   setup.headers = {"machine", "value"};
   out << setup.markdown() << '\n';
 

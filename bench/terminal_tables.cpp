@@ -29,7 +29,12 @@ std::string format_table(const Json& result) {
       << " ray. x naive, x embree: throughput ratio, geometric mean over the ray kinds.\n";
   if (has_goal(result)) out << goal_text(result);
   if (result.contains("animation")) out << animation_text(result["animation"]);
-  out << "Total " << significant(number_or_zero(result["wall_s"])) << " s.\n";
+  out << "Total " << significant(number_or_zero(result["wall_s"])) << " s";
+  if (result.contains("load_average") && result["load_average"]["start"].is_number()) {
+    out << " (load average " << significant(number_or_zero(result["load_average"]["start"])) << " at the start, "
+        << significant(number_or_zero(result["load_average"]["end"])) << " at the end)";
+  }
+  out << ".\n";
   return out.str();
 }
 
