@@ -66,14 +66,16 @@ struct GoalConfig {
   std::vector<unsigned> threads;
   // How Embree's best form is found per cell. probe: every form and ISA
   // traces a subset of the rays (probe_rays, in four contiguous blocks) on
-  // one thread, the fastest of probe_runs interleaved runs picks the winner
-  // for every thread count, and only the winner and rtcIntersect1 are
-  // measured on the whole set. all: every form and ISA is measured on the
-  // whole set on the cell's thread count.
+  // one thread, ranked by the fastest of probe_runs interleaved runs for
+  // every thread count, and only the probe_keep fastest and rtcIntersect1
+  // are measured on the whole set (two: where forms are close a probe on a
+  // shared machine ranks them either way). all: every form and ISA is
+  // measured on the whole set on the cell's thread count.
   enum class Forms { probe, all };
   Forms forms = Forms::probe;
   std::size_t probe_rays = 8192;
   unsigned probe_runs = 3;
+  unsigned probe_keep = 2;
   // Interleaved runs of every contender on the whole set (the median is
   // reported); fewer where config.max_seconds_per_kind runs out, as for the
   // bench's other timings.

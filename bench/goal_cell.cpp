@@ -79,12 +79,9 @@ Json measure_goal_cell(const RaySet& set, const std::vector<std::size_t>& sample
     Json variant;
     variant["best"] = entry(best);
     variant["single"] = single == choice.measured[v].size() ? Json(nullptr) : entry(single);
-    if (choice.probed[v].empty()) {
-      variant["forms"] = Json::array();
-      for (std::size_t m = 0; m < choice.measured[v].size(); ++m) variant["forms"].push_back(entry(m));
-    } else {
-      variant["forms"] = choice.probed[v];
-    }
+    variant["measured"] = Json::array();
+    for (std::size_t m = 0; m < choice.measured[v].size(); ++m) variant["measured"].push_back(entry(m));
+    variant["forms"] = choice.probed[v].empty() ? variant["measured"] : choice.probed[v];
     cell[name] = variant;
     cell[prefix + "batch_ratio"] = rate(best) > 0 ? Json(batch_rate / rate(best)) : Json(nullptr);
     if (variant["single"].is_object() && rate(single) > 0) cell[prefix + "single_ratio"] = single_rate / rate(single);

@@ -25,8 +25,9 @@ struct GoalTracers {
 };
 
 // The cell's entry in the scene's goal "cells": the structure's two
-// measurements, per Embree variant its best and its fastest rtcIntersect1
-// and the forms tried, and the ratios. `reference`: naive's answers on the
+// measurements, per Embree variant its best and its fastest rtcIntersect1,
+// every form measured on the whole set and every form tried (the probe's
+// rates, or the whole set's), and the ratios. `reference`: naive's answers on the
 // sample rays (nullptr: not checked).
 Json measure_goal_cell(const RaySet& set, const std::vector<std::size_t>& sample_index,
                        const SampleAnswers* reference, const GoalTracers& tracers, const FormChoice& choice,

@@ -56,19 +56,22 @@ FormChoice probe_forms(const RaySet& set, const EmbreeCandidates& one_thread, co
     const std::vector<EmbreeCandidate>& candidates = one_thread.variant[v];
     if (candidates.empty()) continue;
     const auto rate = [&](std::size_t c) { return best_mrays_per_s(runs[offset + c], subset.size()); };
-    std::size_t best = 0;
-    std::size_t best_single = candidates.size();  // none yet
+    std::vector<std::size_t> ranked(candidates.size());
     for (std::size_t c = 0; c < candidates.size(); ++c) {
+      ranked[c] = c;
       choice.probed[v].push_back({{"device_config", candidates[c].device_config},
                                   {"query", to_string(candidates[c].query)},
                                   {"probe_mrays_per_s", rate(c)}});
-      if (rate(c) > rate(best)) best = c;
-      if (candidates[c].query == EmbreeQuery::single && (best_single == candidates.size() || rate(c) > rate(best_single))) {
-        best_single = c;
-      }
     }
-    choice.measured[v].push_back(best);
-    if (best_single != candidates.size() && best_single != best) choice.measured[v].push_back(best_single);
+    std::stable_sort(ranked.begin(), ranked.end(), [&](std::size_t a, std::size_t b) { return rate(a) > rate(b); });
+    const std::size_t kept = std::min<std::size_t>(std::max(1u, goal.probe_keep), ranked.size());
+    choice.measured[v].assign(ranked.begin(), ranked.begin() + std::ptrdiff_t(kept));
+    const auto single = std::find_if(ranked.begin(), ranked.end(),
+                                     [&](std::size_t c) { return candidates[c].query == EmbreeQuery::single; });
+    if (single != ranked.end() &&
+        std::find(choice.measured[v].begin(), choice.measured[v].end(), *single) == choice.measured[v].end()) {
+      choice.measured[v].push_back(*single);
+    }
     offset += candidates.size();
   }
   return choice;

@@ -1,6 +1,6 @@
 // Which of Embree's query forms a goal cell measures on the whole set: by
-// default the probe's winner (and rtcIntersect1's fastest device), or every
-// form (GoalConfig::Forms::all). The probe traces every form of every device
+// default the probe's two fastest (and rtcIntersect1's fastest device), or
+// every form (GoalConfig::Forms::all). The probe traces every form of every device
 // on a subset of the set's rays on one thread: the forms differ in the work
 // per ray only (the bench, not Embree, splits a batch over threads), and one
 // thread is the least disturbed by other load on a shared machine; so one
@@ -49,8 +49,9 @@ struct FormChoice {
 std::vector<std::pair<std::size_t, std::size_t>> probe_blocks(std::size_t count, std::size_t wanted);
 
 // The probe: `one_thread`'s candidates on probe_blocks(goal.probe_rays),
-// goal.probe_runs interleaved rounds, each candidate's fastest run; per
-// variant the fastest candidate and the fastest rtcIntersect1 are measured.
+// goal.probe_runs interleaved rounds, each candidate ranked by its fastest
+// run; per variant the goal.probe_keep fastest candidates and the fastest
+// rtcIntersect1 are measured.
 FormChoice probe_forms(const RaySet& set, const EmbreeCandidates& one_thread, const GoalConfig& goal,
                        const Progress& progress);
 

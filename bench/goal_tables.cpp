@@ -200,7 +200,8 @@ std::vector<std::string> goal_notes(const Json& result) {
     how << ", chosen by a probe (" << with_commas(goal["probe_rays"].get<std::uint64_t>())
         << " rays in 4 contiguous blocks, one thread, the fastest of " << goal["probe_runs"].get<unsigned>()
         << " interleaved runs per form; --embree-forms all measures every form on the whole set instead); only the "
-           "probe's winner and the fastest rtcIntersect1 run on the whole set";
+           "probe's " << goal["probe_keep"].get<unsigned>() << " fastest and the fastest rtcIntersect1 run on the "
+           "whole set";
   } else {
     how << ", every form measured on the whole set";
   }
@@ -243,11 +244,7 @@ std::vector<std::string> goal_notes(const Json& result) {
     for (const char* variant : {"embree", "embree_robust"}) {
       if (!cell[variant].is_object()) continue;
       const std::string name = std::string(variant) == "embree" ? "embree " : "robust embree ";
-      check(scene, cell, cell[variant]["best"], name + form_name(cell[variant]["best"]));
-      check(scene, cell, cell[variant]["single"], name + form_name(cell[variant]["single"]));
-      for (const Json& form : cell[variant]["forms"]) {
-        if (form.contains("sample_hit_mismatches")) check(scene, cell, form, name + form_name(form));
-      }
+      for (const Json& measured : cell[variant]["measured"]) check(scene, cell, measured, name + form_name(measured));
     }
   });
   if (compared) {

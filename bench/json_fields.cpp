@@ -77,6 +77,7 @@ Json goal_config_json(const GoalConfig& goal) {
     json["probe_rays"] = goal.probe_rays;
     json["probe_runs"] = goal.probe_runs;
     json["probe_threads"] = 1;
+    json["probe_keep"] = goal.probe_keep;
   }
   json["embree_build_quality"] = goal.embree_quality;
   json["embree_robust"] = goal.robust;

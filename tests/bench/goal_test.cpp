@@ -5,6 +5,7 @@
 // asserted.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -107,6 +108,7 @@ TEST_F(EveryForm, EveryFormTheDevicesRunIsMeasuredAndAgreesWithNaive) {
         const Json& embree = cell[variant];
         ASSERT_TRUE(embree.is_object());
         EXPECT_EQ(embree["forms"].size(), native_forms);
+        EXPECT_EQ(embree["measured"], embree["forms"]);
         double fastest = 0;
         for (const Json& form : embree["forms"]) {
           SCOPED_TRACE(form["query"].get<std::string>() + " " + form["device_config"].get<std::string>());
@@ -161,13 +163,31 @@ TEST(GoalProbe, MeasuresTheProbesWinnerAndRtcIntersect1) {
     const Json& embree = cell["embree"];
     expect_agrees(embree["best"], false);
     expect_agrees(embree["single"], false);
-    bool best_was_probed = false;
-    for (const Json& form : embree["forms"]) {
-      EXPECT_GT(form["probe_mrays_per_s"].get<double>(), 0.0);
-      best_was_probed |= form["query"] == embree["best"]["query"] &&
-                         form["device_config"] == embree["best"]["device_config"];
+    // Every form was probed; the probe's two fastest and the fastest
+    // rtcIntersect1 were measured on the whole set, the best among them.
+    std::vector<Json> probed(embree["forms"].begin(), embree["forms"].end());
+    std::size_t native_forms = 0;
+    for (const Json& build : goal["embree_builds"]) native_forms += 5 - build["lacks"].size();
+    EXPECT_EQ(probed.size(), native_forms);
+    std::stable_sort(probed.begin(), probed.end(), [](const Json& a, const Json& b) {
+      return a["probe_mrays_per_s"].get<double>() > b["probe_mrays_per_s"].get<double>();
+    });
+    const Json& measured = embree["measured"];
+    ASSERT_GE(measured.size(), 2u);
+    ASSERT_LE(measured.size(), 3u);
+    for (std::size_t m = 0; m < 2; ++m) {
+      EXPECT_EQ(measured[m]["query"], probed[m]["query"]);
+      EXPECT_EQ(measured[m]["device_config"], probed[m]["device_config"]);
     }
-    EXPECT_TRUE(best_was_probed);
+    double fastest = 0;
+    bool single_measured = false;
+    for (const Json& form : measured) {
+      expect_agrees(form, false);
+      fastest = std::max(fastest, form["mrays_per_s"].get<double>());
+      single_measured |= form["query"] == "single";
+    }
+    EXPECT_TRUE(single_measured);
+    EXPECT_DOUBLE_EQ(embree["best"]["mrays_per_s"].get<double>(), fastest);
   }
 }
 

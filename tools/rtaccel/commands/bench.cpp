@@ -153,7 +153,7 @@ Command add_bench_command(CLI::App& root) {
       ->check(CLI::Range(1u, 1024u));
   app->add_option("--embree-forms", args->embree_forms,
                   "Goal table: how Embree's best query form is found per cell: probe (a short probe of every form "
-                  "and ISA on a subset of the rays, then the winner and rtcIntersect1 on the whole set) or all "
+                  "and ISA on a subset of the rays, then its two fastest and rtcIntersect1 on the whole set) or all "
                   "(every form and ISA on the whole set)")
       ->check(CLI::IsMember({"probe", "all"}))
       ->capture_default_str();
