@@ -7,6 +7,7 @@
 #include "bench/animation_tables.hpp"
 #include "bench/bench.hpp"
 #include "bench/findings.hpp"
+#include "bench/goal_tables.hpp"
 #include "bench/number_format.hpp"
 #include "bench/scene_tables.hpp"
 #include "bench/text_table.hpp"
@@ -34,6 +35,12 @@ std::string format_report(const Json& result) {
   setup.rows.push_back({"timing", "median of up to " + std::to_string(config["repeat"].get<unsigned>()) +
                                       " runs per ray kind"});
   setup.rows.push_back({"wall time", significant(number_or_zero(result["wall_s"])) + " s"});
+  if (result.contains("load_average") && result["load_average"]["start"].is_number()) {
+    setup.rows.push_back({"load average (1 min)", significant(number_or_zero(result["load_average"]["start"])) +
+                                                      " at the start, " +
+                                                      significant(number_or_zero(result["load_average"]["end"])) +
+                                                      " at the end"});
+  }
   setup.headers = {"machine", "value"};
   out << setup.markdown() << '\n';
 
@@ -97,6 +104,7 @@ std::string format_report(const Json& result) {
   out << "nodes/ray, tris/ray: boxes (grid: cells) visited and triangles tested per ray, from each structure's "
          "counting traversal (run once, untimed). x naive: throughput over naive's; x embree: throughput relative to "
          "Embree's on the same rays and threads.\n";
+  if (has_goal(result)) out << '\n' << goal_markdown(result);
   if (result.contains("animation")) out << '\n' << animation_markdown(result["animation"]);
   return out.str();
 }
