@@ -3,7 +3,9 @@
 // each result written to its ray's own index. Tracing in place, with the
 // next rays prefetched, measured faster than copying each range's rays
 // next to each other and the results back (armadillo's shadow rays, one
-// thread: 1.15x against 1.08x the input order's rate).
+// thread: 1.15x against 1.08x the input order's rate). A batch whose
+// origins are one point keeps its input order. In either order the kernel
+// traces runs of coherent rays as ray streams (wide_stream_kernel.hpp).
 #pragma once
 
 #include <cstddef>
@@ -60,8 +62,8 @@ class OrderedBatchLease {
 };
 
 // Traces the batch on `threads` threads (0: all): trace(rays, results, n)
-// traces a contiguous range in its own order (the kernel's plain entry
-// point), trace_ordered(rays, order, n, results) rays[order[i]] for i < n.
+// traces a contiguous range in its own order, trace_ordered(rays, order,
+// n, results) rays[order[i]] for i < n.
 template <class Result, class Trace, class TraceOrdered>
 void trace_ordered_batch(unsigned threads, std::span<const Ray> rays, Result* results, Trace&& trace,
                          TraceOrdered&& trace_ordered) {

@@ -28,7 +28,9 @@ struct WideTracer {
   void intersect_batch(TriangleTest test, unsigned threads, std::span<const Ray> rays, std::span<Hit> hits) const {
     trace_ordered_batch(
         threads, rays, hits.data(),
-        [&](const Ray* some, Hit* out, std::size_t count) { kernels.intersect(bvh, test, some, out, count); },
+        [&](const Ray* some, Hit* out, std::size_t count) {
+          kernels.intersect_ordered(bvh, test, some, nullptr, count, out);
+        },
         [&](const Ray* all, const std::uint32_t* order, std::size_t count, Hit* out) {
           kernels.intersect_ordered(bvh, test, all, order, count, out);
         });
@@ -37,7 +39,9 @@ struct WideTracer {
                       std::span<std::uint8_t> occluded) const {
     trace_ordered_batch(
         threads, rays, occluded.data(),
-        [&](const Ray* some, std::uint8_t* out, std::size_t count) { kernels.occluded(bvh, test, some, out, count); },
+        [&](const Ray* some, std::uint8_t* out, std::size_t count) {
+          kernels.occluded_ordered(bvh, test, some, nullptr, count, out);
+        },
         [&](const Ray* all, const std::uint32_t* order, std::size_t count, std::uint8_t* out) {
           kernels.occluded_ordered(bvh, test, all, order, count, out);
         });

@@ -306,51 +306,6 @@ void intersect_rays(const WideBvh<Width>& bvh, TriangleTest test, const Ray* ray
   }
 }
 
-// Rays of a batch in traversal order (ray_order.hpp): rays[order[i]] for
-// i < count, each result to its ray's index. The rays and result slots a
-// few steps ahead are prefetched: in this order they are scattered over the
-// caller's arrays.
-inline constexpr std::size_t kOrderedPrefetchDistance = 8;
-
-template <int Width>
-void intersect_rays_ordered(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays,
-                            const std::uint32_t* order, std::size_t count, Hit* hits) {
-  NoTraversalCounters counters;
-  const auto each = [&]<class Test>() {
-    for (std::size_t i = 0; i < count; ++i) {
-      if (i + kOrderedPrefetchDistance < count) {
-        __builtin_prefetch(rays + order[i + kOrderedPrefetchDistance]);
-        __builtin_prefetch(hits + order[i + kOrderedPrefetchDistance], 1);
-      }
-      hits[order[i]] = trace_closest<Width, Test>(bvh, rays[order[i]], counters);
-    }
-  };
-  if (test == TriangleTest::moller_trumbore) {
-    each.template operator()<MollerTrumboreTest>();
-  } else {
-    each.template operator()<WatertightTest>();
-  }
-}
-
-template <int Width>
-void occluded_rays_ordered(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays,
-                           const std::uint32_t* order, std::size_t count, std::uint8_t* occluded) {
-  const auto each = [&]<class Test>() {
-    for (std::size_t i = 0; i < count; ++i) {
-      if (i + kOrderedPrefetchDistance < count) {
-        __builtin_prefetch(rays + order[i + kOrderedPrefetchDistance]);
-        __builtin_prefetch(occluded + order[i + kOrderedPrefetchDistance], 1);
-      }
-      occluded[order[i]] = trace_any<Width, Test>(bvh, rays[order[i]]);
-    }
-  };
-  if (test == TriangleTest::moller_trumbore) {
-    each.template operator()<MollerTrumboreTest>();
-  } else {
-    each.template operator()<WatertightTest>();
-  }
-}
-
 template <int Width>
 void intersect_rays_counting(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays, Hit* hits,
                              RayCost* costs, std::size_t count) {
@@ -373,6 +328,8 @@ void occluded_rays(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays
     for (std::size_t i = 0; i < count; ++i) occluded[i] = trace_any<Width, WatertightTest>(bvh, rays[i]);
   }
 }
+
+#include "wide_stream_kernel.hpp"
 
 // Filtered queries (rtaccel/hit_filter.hpp): the watertight test (the
 // default) walks specialized by octant as the unfiltered queries do;

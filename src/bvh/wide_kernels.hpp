@@ -18,7 +18,8 @@ struct WideKernels {
   void (*intersect_filtered)(const WideBvh<Width>&, TriangleTest, const Ray*, Hit*, std::size_t, const HitFilter&);
   void (*occluded_filtered)(const WideBvh<Width>&, TriangleTest, const Ray*, std::uint8_t*, std::size_t,
                             const HitFilter&);
-  // rays[order[i]] for i < count, in that order (ray_order.hpp): hits[order[i]], occluded[order[i]].
+  // rays[order[i]] for i < count (order null: rays[i]), in that order
+  // (ray_order.hpp), coherent runs as ray streams: hits[order[i]], occluded[order[i]].
   void (*intersect_ordered)(const WideBvh<Width>&, TriangleTest, const Ray*, const std::uint32_t* order, std::size_t,
                             Hit*);
   void (*occluded_ordered)(const WideBvh<Width>&, TriangleTest, const Ray*, const std::uint32_t* order, std::size_t,
