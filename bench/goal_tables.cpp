@@ -128,8 +128,9 @@ Table goal_builds_table(const Json& result) {
     std::string own;
     for (const Json& build : goal["accel_builds"]) {
       if (!own.empty()) own += ", ";
-      own += significant(number_or_zero(build["build_ms"])) + " (" + std::to_string(build["threads"].get<unsigned>()) +
-             " threads)";
+      const unsigned threads = build["threads"].get<unsigned>();
+      own += significant(number_or_zero(build["build_ms"])) + " (" + std::to_string(threads) +
+             (threads == 1 ? " thread)" : " threads)");
     }
     row.push_back(own.empty() ? "the run's" : own);
     table.rows.push_back(std::move(row));
