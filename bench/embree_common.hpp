@@ -1,8 +1,8 @@
 // What every Embree-backed part of the bench shares: the device (with the
 // bench's thread count and error reporting), the ray conversion, and the
 // one-ray-at-a-time queries over batches split as rtaccel splits its own
-// (ray_split.hpp). Included only
-// by the files compiled with Embree (embree_tracer.cpp, embree_dynamic.cpp).
+// (ray_split.hpp). Included only by the files compiled with Embree
+// (embree_tracer.cpp, embree_dynamic.cpp).
 #pragma once
 
 #include <embree3/rtcore.h>
