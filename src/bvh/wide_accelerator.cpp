@@ -25,7 +25,13 @@ struct WideTracer {
 
   // The batch API: the batch in traversal order (ordered_batch.hpp), the
   // ordering's cost included.
+  // A few rays (a renderer's one ray per call) go straight to the plain
+  // loop: every layer of the ordered path costs per call.
   void intersect_batch(TriangleTest test, unsigned threads, std::span<const Ray> rays, std::span<Hit> hits) const {
+    if (rays.size() < kOrderedBatchMinRays) {
+      kernels.intersect(bvh, test, rays.data(), hits.data(), rays.size());
+      return;
+    }
     trace_ordered_batch(
         threads, rays, hits.data(),
         [&](const Ray* some, Hit* out, std::size_t count) {
@@ -37,6 +43,10 @@ struct WideTracer {
   }
   void occluded_batch(TriangleTest test, unsigned threads, std::span<const Ray> rays,
                       std::span<std::uint8_t> occluded) const {
+    if (rays.size() < kOrderedBatchMinRays) {
+      kernels.occluded(bvh, test, rays.data(), occluded.data(), rays.size());
+      return;
+    }
     trace_ordered_batch(
         threads, rays, occluded.data(),
         [&](const Ray* some, std::uint8_t* out, std::size_t count) {
