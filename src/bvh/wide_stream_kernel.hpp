@@ -96,8 +96,9 @@ template <int Width, int kOctant, class Test>
   return count;
 }
 
+// Returns the rays tested per node fetched: how much the stream shared.
 template <int Width, class Test, int kOctant, class RayAt>
-void stream_closest(const WideBvh<Width>& bvh, int count, RayAt&& ray_at, Hit** hits) {
+float stream_closest(const WideBvh<Width>& bvh, int count, RayAt&& ray_at, Hit** hits) {
   StreamRays<Width, Test> stream;
   StreamMask live = 0;
   for (int r = 0; r < count; ++r) {
@@ -107,10 +108,13 @@ void stream_closest(const WideBvh<Width>& bvh, int count, RayAt&& ray_at, Hit** 
   StreamEntry stack[kWideStackLevels * (Width - 1) + 1];
   int stack_size = 0;
   if (live != 0) stack[stack_size++] = {0, live};
+  std::size_t fetches = 0, tests = 0;
   while (stack_size > 0) {
     StreamEntry current = stack[--stack_size];
     for (;;) {
       if (!ChildRef::is_leaf(current.ref)) {
+        ++fetches;
+        tests += std::size_t(__builtin_popcount(current.rays));
         const WideNode<Width>& node = bvh.node(current.ref);
         StreamEntry children[Width];
         const int entered = stream_children<Width, kOctant>(node, current.rays, stream, children);
@@ -140,6 +144,7 @@ void stream_closest(const WideBvh<Width>& bvh, int count, RayAt&& ray_at, Hit** 
     hit.t = stream[r].traced.to_caller_t(hit.t);
     *hits[r] = hit;
   }
+  return fetches == 0 ? 0.0f : float(tests) / float(fetches);
 }
 
 // Streams need this many rays of one octant in a row, tmin >= 0 (the
@@ -151,6 +156,13 @@ inline constexpr int kStreamMinRays = 8;
 inline constexpr float kStreamCoherentCosine = 0.995f;
 
 inline bool streams(const Ray& ray) { return ray.tmin >= 0.0f; }
+
+// A stream whose nodes were shared by fewer rays than this on average did
+// not pay: on the 1M-triangle soups' camera rays streams traced 7-13%
+// slower than one ray at a time, on the meshes' 6-8% faster. With this
+// bar (a sweep of 0, 6 and 10) the soups trace as one ray at a time and
+// the meshes keep the gain.
+inline constexpr float kStreamMinRaysPerNode = 6.0f;
 
 template <class RayAt>
 bool coherent_directions(int count, RayAt&& ray_at) {
@@ -172,8 +184,9 @@ bool coherent_directions(int count, RayAt&& ray_at) {
 //
 // Looking for runs reads every ray once more before it is traced, which on
 // bounce rays (scattered in memory, and never coherent) cost 4%: after
-// kStreamAttempts runs in a row fail the coherence test, the rest of the
-// range is traced one at a time.
+// kStreamAttempts runs in a row fail the coherence test, or streams in a
+// row share too little (kStreamMinRaysPerNode), the rest of the range is
+// traced one at a time.
 inline constexpr int kStreamAttempts = 2;
 
 template <class Index, class TraceSingles, class TraceStream>
@@ -192,9 +205,9 @@ void trace_streams(const Ray* rays, std::size_t count, Index&& index, TraceSingl
       if (run >= std::size_t(kStreamMinRays)) {
         if (coherent_directions(int(run), [&](int k) -> const Ray& { return rays[index(i + std::size_t(k))]; })) {
           if (singles < i) trace_singles(singles, i - singles);
-          trace_stream(octant, i, int(run));
+          const bool shared = trace_stream(octant, i, int(run)) >= kStreamMinRaysPerNode;
           singles = i + run;
-          failed = 0;
+          failed = shared ? 0 : failed + 1;
         } else {
           ++failed;
         }
@@ -206,25 +219,26 @@ void trace_streams(const Ray* rays, std::size_t count, Index&& index, TraceSingl
 }
 
 template <int Width, class Test, template <int, class, int> class Stream, class... Args>
-[[gnu::always_inline]] inline void stream_for_octant(int octant, Args&&... args) {
+[[gnu::always_inline]] inline float stream_for_octant(int octant, Args&&... args) {
   switch (octant) {
-    case 0: Stream<Width, Test, 0>::trace(args...); break;
-    case 1: Stream<Width, Test, 1>::trace(args...); break;
-    case 2: Stream<Width, Test, 2>::trace(args...); break;
-    case 3: Stream<Width, Test, 3>::trace(args...); break;
-    case 4: Stream<Width, Test, 4>::trace(args...); break;
-    case 5: Stream<Width, Test, 5>::trace(args...); break;
-    case 6: Stream<Width, Test, 6>::trace(args...); break;
-    default: Stream<Width, Test, 7>::trace(args...); break;
+    case 0: return Stream<Width, Test, 0>::trace(args...);
+    case 1: return Stream<Width, Test, 1>::trace(args...);
+    case 2: return Stream<Width, Test, 2>::trace(args...);
+    case 3: return Stream<Width, Test, 3>::trace(args...);
+    case 4: return Stream<Width, Test, 4>::trace(args...);
+    case 5: return Stream<Width, Test, 5>::trace(args...);
+    case 6: return Stream<Width, Test, 6>::trace(args...);
+    default: return Stream<Width, Test, 7>::trace(args...);
   }
 }
 
 template <int Width, class Test, int kOctant>
 struct ClosestStream {
-  static void trace(const WideBvh<Width>& bvh, const Ray* rays, const std::uint32_t* index, int count, Hit* hits) {
+  static float trace(const WideBvh<Width>& bvh, const Ray* rays, const std::uint32_t* index, int count, Hit* hits) {
     Hit* out[kStreamRays];
     for (int r = 0; r < count; ++r) out[r] = hits + index[r];
-    stream_closest<Width, Test, kOctant>(bvh, count, [&](int r) -> const Ray& { return rays[index[r]]; }, out);
+    return stream_closest<Width, Test, kOctant>(bvh, count, [&](int r) -> const Ray& { return rays[index[r]]; },
+                                                out);
   }
 };
 // The batch entry points of the streams (wide_kernels.hpp): rays[order[i]]
@@ -251,7 +265,7 @@ template <int Width, class Out, class TraceStream>
         const std::uint32_t* stream_index = order ? order + first : identity;
         if (!order)
           for (int k = 0; k < n; ++k) identity[k] = std::uint32_t(first) + std::uint32_t(k);
-        trace_stream(octant, stream_index, n);
+        return trace_stream(octant, stream_index, n);
       });
 }
 
@@ -307,8 +321,8 @@ void intersect_rays_ordered(const WideBvh<Width>& bvh, TriangleTest test, const 
   }
   trace_batch_range<Width>(rays, order, count, hits, &intersect_rays_one_by_one<Width>, bvh, test,
                            [&](int octant, const std::uint32_t* index, int n) {
-                             stream_for_octant<Width, WatertightTest, ClosestStream>(octant, bvh, rays, index, n,
-                                                                                     hits);
+                             return stream_for_octant<Width, WatertightTest, ClosestStream>(octant, bvh, rays,
+                                                                                            index, n, hits);
                            });
 }
 
