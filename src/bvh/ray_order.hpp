@@ -1,11 +1,12 @@
 // The order in which the batch kernel traces a batch of rays: grouped by
 // direction octant, then along a Morton curve through the batch's origins
-// (or through its directions, when every origin is the same point). Rays next to each other in this order cross the same
-// nodes in the same order, so one ray's misses warm the cache for the next,
-// and runs of them can be traced as a packet. Sorting rays for coherence
-// before tracing them one by one: Fuetterling et al. 2015, "Accelerated
-// single ray tracing for wide vector units"; Pharr et al. 1997 and Boulos et
-// al. 2008 sort secondary rays by origin and direction.
+// (or through its directions, when every origin is the same point). Rays
+// next to each other in this order cross the same nodes in the same order,
+// so one ray's misses warm the cache for the next, and coherent runs of
+// them can walk the tree as a stream (wide_stream_kernel.hpp). Sorting rays
+// for coherence before tracing them one by one: Fuetterling et al. 2015,
+// "Accelerated single ray tracing for wide vector units"; Pharr et al. 1997
+// and Boulos et al. 2008 sort secondary rays by origin and direction.
 //
 // Every ray is still traced on its own; the order changes the speed, never
 // an answer.

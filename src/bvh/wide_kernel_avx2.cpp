@@ -21,14 +21,7 @@ namespace rtaccel::bvh::wide_avx2 {
 #include "wide_kernel.hpp"
 
 bool compiled() { return true; }
-template <int Width>
-WideKernels<Width> kernels() {
-  return {&intersect_rays<Width>,          &intersect_rays_counting<Width>, &occluded_rays<Width>,
-          &intersect_rays_filtered<Width>, &occluded_rays_filtered<Width>,  &intersect_rays_ordered<Width>,
-          &occluded_rays_ordered<Width>};
-}
-template WideKernels<4> kernels<4>();
-template WideKernels<8> kernels<8>();
+#include "wide_kernel_exports.hpp"
 
 }  // namespace rtaccel::bvh::wide_avx2
 

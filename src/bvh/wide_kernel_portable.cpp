@@ -9,13 +9,6 @@ namespace rtaccel::bvh::wide_portable {
 
 #include "wide_kernel.hpp"
 
-template <int Width>
-WideKernels<Width> kernels() {
-  return {&intersect_rays<Width>,          &intersect_rays_counting<Width>, &occluded_rays<Width>,
-          &intersect_rays_filtered<Width>, &occluded_rays_filtered<Width>,  &intersect_rays_ordered<Width>,
-          &occluded_rays_ordered<Width>};
-}
-template WideKernels<4> kernels<4>();
-template WideKernels<8> kernels<8>();
+#include "wide_kernel_exports.hpp"
 
 }  // namespace rtaccel::bvh::wide_portable

@@ -1,7 +1,7 @@
 // Ray streams over the wide BVH (closest hit): up to kStreamRays coherent
-// rays of one octant walk the tree together, each node fetched once for all of them and
-// tested against each ray with the single-ray 8-wide box test, children
-// pushed with the mask of the rays that entered them (the ray-stream
+// rays of one octant walk the tree together, each node fetched once for all
+// of them and tested against each ray with the single-ray 8-wide box test,
+// children pushed with the mask of the rays that entered them (the ray-stream
 // traversal of Tsakok 2009 and Fuetterling et al. 2015, as Embree's
 // coherent streams do it). Each leaf is tested by every ray of its mask with
 // the ray's own LeafTester, so every ray gets the answer it gets alone: the
