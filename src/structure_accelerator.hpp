@@ -19,7 +19,7 @@ namespace rtaccel::detail {
 //   void intersect_counting(TriangleTest, const Ray*, Hit*, RayCost*, std::size_t) const;
 //   void intersect_filtered(TriangleTest, const Ray*, Hit*, std::size_t, const HitFilter&) const;
 //   void occluded_filtered(TriangleTest, const Ray*, std::uint8_t*, std::size_t, const HitFilter&) const;
-// optionally whole-batch calls, which then trace intersect() and occluded()
+// optionally whole-batch calls, which then answer intersect() and occluded()
 // (a tracer that reorders its rays needs the whole batch, not ranges),
 //   void intersect_batch(TriangleTest, unsigned threads, std::span<const Ray>, std::span<Hit>) const;
 //   void occluded_batch(TriangleTest, unsigned threads, std::span<const Ray>, std::span<std::uint8_t>) const;
