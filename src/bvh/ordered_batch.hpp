@@ -3,13 +3,14 @@
 // each result written to its ray's own index. Tracing in place, with the
 // next rays prefetched, measured faster than copying each range's rays
 // next to each other and the results back (armadillo's shadow rays, one
-// thread: 1.15x against 1.08x the input order's rate). A batch whose
+// thread, 4-bit keys: 1.15x against 1.08x the input order's rate). A batch whose
 // origins are one point keeps its input order. In either order the kernel
 // traces runs of coherent rays as ray streams (wide_stream_kernel.hpp).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -68,7 +69,8 @@ template <class Result, class Trace, class TraceOrdered>
 void trace_ordered_batch(unsigned threads, std::span<const Ray> rays, Result* results, Trace&& trace,
                          TraceOrdered&& trace_ordered) {
   const std::size_t count = rays.size();
-  if (count < kOrderedBatchMinRays || !ordering_pays(rays)) {
+  // The order holds 32-bit indices: a larger batch keeps its own order.
+  if (count < kOrderedBatchMinRays || count > std::numeric_limits<std::uint32_t>::max() || !ordering_pays(rays)) {
     detail::for_each_ray_parallel(threads, count, [&](std::size_t begin, std::size_t end) {
       trace(rays.data() + begin, results + begin, end - begin);
     });

@@ -25,10 +25,12 @@ namespace rtaccel::bvh {
 // Cells per axis of the curve: 6 bits per axis (64^3 cells, about one ray
 // per cell in a 512 x 512 batch) and the 3 octant bits make a 21-bit key,
 // sorted in two counting passes; within a cell the rays keep their input
-// order. Measured on armadillo's shadow rays (one thread, tracing time
-// alone, against the input order): 6 bits 1.5x faster, 4 bits 1.37x, 3 bits
-// 1.25x; with the sort and the copies counted, 6 bits (two passes) 1.28x
-// and 4 bits (one pass) 1.08x.
+// order. On armadillo's shadow rays (one thread) the order traced 1.25x
+// faster than the input order, tracing time alone, with 6 bits and with 4
+// (one pass); with the sort counted, 1.13x (6 bits) and 1.15x (4 bits),
+// the same within this machine's noise. An earlier run had 6 bits well
+// ahead (1.5x against 1.37x, tracing alone), which later runs did not
+// repeat.
 inline constexpr int kRayOrderBitsPerAxis = 6;
 
 // The octant of a direction: bit 0 set for a negative x, 1 for y, 2 for z.
