@@ -11,6 +11,9 @@
 #pragma once
 // (no includes: see wide_kernel.hpp)
 
+// Rays per stream at most: 64 measured 6% slower on the meshes' camera rays
+// (longer masks to scatter, fewer rays sharing the deeper nodes), 16 the
+// same as 32 or up to 4% slower.
 inline constexpr int kStreamRays = 32;
 using StreamMask = std::uint32_t;
 
