@@ -99,13 +99,15 @@ template <int Width, int kOctant, class Test>
   return count;
 }
 
-// Returns the rays tested per node fetched: how much the stream shared.
-template <int Width, class Test, int kOctant, class RayAt>
-float stream_closest(const WideBvh<Width>& bvh, int count, RayAt&& ray_at, Hit** hits) {
+// Closest hit of rays[index[r]] for r < count (count <= kStreamRays) into
+// hits[index[r]]; returns the rays tested per node fetched: how much the
+// stream shared.
+template <int Width, class Test, int kOctant>
+float stream_closest(const WideBvh<Width>& bvh, const Ray* rays, const std::uint32_t* index, int count, Hit* hits) {
   StreamRays<Width, Test> stream;
   StreamMask live = 0;
   for (int r = 0; r < count; ++r) {
-    stream.make(r, ray_at(r));
+    stream.make(r, rays[index[r]]);
     if (!is_degenerate_ray(stream[r].traced.ray)) live |= StreamMask(1) << r;
   }
   StreamEntry stack[kWideStackLevels * (Width - 1) + 1];
@@ -145,7 +147,7 @@ float stream_closest(const WideBvh<Width>& bvh, int count, RayAt&& ray_at, Hit**
   for (int r = 0; r < count; ++r) {
     Hit hit = stream[r].hit;
     hit.t = stream[r].traced.to_caller_t(hit.t);
-    *hits[r] = hit;
+    hits[index[r]] = hit;
   }
   return fetches == 0 ? 0.0f : float(tests) / float(fetches);
 }
@@ -221,55 +223,19 @@ void trace_streams(const Ray* rays, std::size_t count, Index&& index, TraceSingl
   if (singles < count) trace_singles(singles, count - singles);
 }
 
-template <int Width, class Test, template <int, class, int> class Stream, class... Args>
-[[gnu::always_inline]] inline float stream_for_octant(int octant, Args&&... args) {
+template <int Width, class Test>
+[[gnu::always_inline]] inline float stream_closest_for_octant(int octant, const WideBvh<Width>& bvh, const Ray* rays,
+                                                              const std::uint32_t* index, int count, Hit* hits) {
   switch (octant) {
-    case 0: return Stream<Width, Test, 0>::trace(args...);
-    case 1: return Stream<Width, Test, 1>::trace(args...);
-    case 2: return Stream<Width, Test, 2>::trace(args...);
-    case 3: return Stream<Width, Test, 3>::trace(args...);
-    case 4: return Stream<Width, Test, 4>::trace(args...);
-    case 5: return Stream<Width, Test, 5>::trace(args...);
-    case 6: return Stream<Width, Test, 6>::trace(args...);
-    default: return Stream<Width, Test, 7>::trace(args...);
+    case 0: return stream_closest<Width, Test, 0>(bvh, rays, index, count, hits);
+    case 1: return stream_closest<Width, Test, 1>(bvh, rays, index, count, hits);
+    case 2: return stream_closest<Width, Test, 2>(bvh, rays, index, count, hits);
+    case 3: return stream_closest<Width, Test, 3>(bvh, rays, index, count, hits);
+    case 4: return stream_closest<Width, Test, 4>(bvh, rays, index, count, hits);
+    case 5: return stream_closest<Width, Test, 5>(bvh, rays, index, count, hits);
+    case 6: return stream_closest<Width, Test, 6>(bvh, rays, index, count, hits);
+    default: return stream_closest<Width, Test, 7>(bvh, rays, index, count, hits);
   }
-}
-
-template <int Width, class Test, int kOctant>
-struct ClosestStream {
-  static float trace(const WideBvh<Width>& bvh, const Ray* rays, const std::uint32_t* index, int count, Hit* hits) {
-    Hit* out[kStreamRays];
-    for (int r = 0; r < count; ++r) out[r] = hits + index[r];
-    return stream_closest<Width, Test, kOctant>(bvh, count, [&](int r) -> const Ray& { return rays[index[r]]; },
-                                                out);
-  }
-};
-// The batch entry points of the streams (wide_kernels.hpp): rays[order[i]]
-// for i < count (order null: rays[i]), results to each ray's index.
-template <int Width, class Out, class TraceStream>
-[[gnu::always_inline]] inline void trace_batch_range(const Ray* rays, const std::uint32_t* order, std::size_t count,
-                                                     Out* out, void (*singles)(const WideBvh<Width>&, TriangleTest,
-                                                                               const Ray*, const std::uint32_t*,
-                                                                               std::size_t, Out*),
-                                                     const WideBvh<Width>& bvh, TriangleTest test,
-                                                     TraceStream&& trace_stream) {
-  std::uint32_t identity[kStreamRays];
-  const auto index = [&](std::size_t i) -> std::uint32_t { return order ? order[i] : std::uint32_t(i); };
-  trace_streams(
-      rays, count, index,
-      [&](std::size_t first, std::size_t n) {
-        if (order) {
-          singles(bvh, test, rays, order + first, n, out);
-        } else {
-          singles(bvh, test, rays + first, nullptr, n, out + first);
-        }
-      },
-      [&](int octant, std::size_t first, int n) {
-        const std::uint32_t* stream_index = order ? order + first : identity;
-        if (!order)
-          for (int k = 0; k < n; ++k) identity[k] = std::uint32_t(first) + std::uint32_t(k);
-        return trace_stream(octant, stream_index, n);
-      });
 }
 
 // One ray at a time, rays[order[i]] (order null: rays[i]). In traversal
@@ -315,18 +281,31 @@ template <int Width>
   }
 }
 
+// The batch entry points of the streams (wide_kernels.hpp): rays[order[i]]
+// for i < count (order null: rays[i]), results to each ray's index.
 template <int Width>
 void intersect_rays_ordered(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays,
-                             const std::uint32_t* order, std::size_t count, Hit* hits) {
+                            const std::uint32_t* order, std::size_t count, Hit* hits) {
   if (test == TriangleTest::moller_trumbore) {
     intersect_rays_one_by_one<Width>(bvh, test, rays, order, count, hits);
     return;
   }
-  trace_batch_range<Width>(rays, order, count, hits, &intersect_rays_one_by_one<Width>, bvh, test,
-                           [&](int octant, const std::uint32_t* index, int n) {
-                             return stream_for_octant<Width, WatertightTest, ClosestStream>(octant, bvh, rays,
-                                                                                            index, n, hits);
-                           });
+  std::uint32_t identity[kStreamRays];
+  trace_streams(
+      rays, count, [&](std::size_t i) -> std::uint32_t { return order ? order[i] : std::uint32_t(i); },
+      [&](std::size_t first, std::size_t n) {
+        if (order) {
+          intersect_rays_one_by_one<Width>(bvh, test, rays, order + first, n, hits);
+        } else {
+          intersect_rays_one_by_one<Width>(bvh, test, rays + first, nullptr, n, hits + first);
+        }
+      },
+      [&](int octant, std::size_t first, int n) {
+        if (!order)
+          for (int k = 0; k < n; ++k) identity[k] = std::uint32_t(first) + std::uint32_t(k);
+        return stream_closest_for_octant<Width, WatertightTest>(octant, bvh, rays, order ? order + first : identity,
+                                                                n, hits);
+      });
 }
 
 // Any hit: ordered, one ray at a time. Streams of shadow rays towards one
