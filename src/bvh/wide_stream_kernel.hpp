@@ -286,7 +286,7 @@ template <int Width>
 template <int Width>
 void intersect_rays_ordered(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays,
                             const std::uint32_t* order, std::size_t count, Hit* hits) {
-  if (test == TriangleTest::moller_trumbore) {
+  if (test == TriangleTest::moller_trumbore || bvh.empty()) {
     intersect_rays_one_by_one<Width>(bvh, test, rays, order, count, hits);
     return;
   }

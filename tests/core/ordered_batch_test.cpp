@@ -135,6 +135,37 @@ TEST_P(OrderedBatch, EveryRayGetsNaivesAnswer) {
   }
 }
 
+// A mesh with nothing to hit (no triangles, or only degenerate ones) has
+// an empty tree: a batch coherent enough to be ordered and traced as
+// streams must still miss with every ray, not walk a root that is not there.
+TEST_P(OrderedBatch, MeshesWithoutTrianglesMissEveryRay) {
+  const BatchCase batch = GetParam();
+  if (!isa_available(batch.isa))
+    GTEST_SKIP() << "no " << batch.isa << " on this CPU or build";
+  TriangleMesh degenerate;
+  degenerate.positions = {{0, 0, 0}, {1, 1, 1}, {2, 2, 2}};
+  degenerate.indices = {{0, 1, 2}, {0, 0, 1}};
+  // 4,096 parallel rays from a grid of origins: ordered, one octant, in
+  // runs long and coherent enough to be streams.
+  std::vector<Ray> rays;
+  for (int i = 0; i < 4096; ++i)
+    rays.push_back(test::make_ray({float(i % 64) / 32.0f, float(i / 64) / 32.0f, -1.0f},
+                                  {0.01f, 0.02f, 1.0f}));
+  for (const TriangleMesh &mesh : {TriangleMesh{}, degenerate}) {
+    BuildOptions options;
+    options.accel = batch.accel;
+    options.wide_isa = batch.isa;
+    options.threads = batch.threads;
+    const auto accel = make_accelerator(mesh, options);
+    const std::vector<Hit> hits = test::trace_closest(*accel, rays);
+    const std::vector<std::uint8_t> occluded = test::trace_any(*accel, rays);
+    std::size_t reported = 0;
+    for (std::size_t i = 0; i < rays.size(); ++i)
+      reported += hits[i].is_hit() + occluded[i];
+    EXPECT_EQ(reported, 0u) << mesh.triangle_count() << " triangles";
+  }
+}
+
 std::vector<BatchCase> batch_cases() {
   std::vector<BatchCase> cases;
   for (const char *accel : {"bvh4", "bvh8"})
