@@ -50,13 +50,19 @@ struct PackHits {
   const Float4 u = cx * by - cy * bx;
   const Float4 v = ax * cy - ay * cx;
   const Float4 w = bx * ay - by * ax;
-  // needs_exact: |weight| outside [2^-100, 2^100], or NaN.
-  const Float4 low = splat<Float4>(0x1p-100f), high = splat<Float4>(0x1p100f);
-  const Float4 abs_u = absolute(u), abs_v = absolute(v), abs_w = absolute(w);
-  const Int4 in_float = (abs_u >= low) & (abs_u <= high) & (abs_v >= low) & (abs_v <= high) & (abs_w >= low) &
-                        (abs_w <= high);
+  // needs_exact: |weight| outside [2^-100, 2^100], or NaN. Counted in the
+  // bits of |weight| above those of 2^-100, unsigned (smaller weights wrap
+  // round to the top, and a NaN's bits lie above infinity's), that is the
+  // largest of the three weights above 200 binades.
+  const UInt4 low_bits = splat_uint4((127u - 100u) << 23), binades = splat_uint4(200u << 23);
+  const UInt4 largest = unsigned_max(unsigned_max(as_uint4(absolute(u)) - low_bits, as_uint4(absolute(v)) - low_bits),
+                                     as_uint4(absolute(w)) - low_bits);
+  const Int4 in_float = reinterpret_cast<Int4>(largest <= binades);
+  // Signs mixed: a weight below zero and one above. A lane with a NaN
+  // weight (which min and max may drop) is never accepted here: in_float
+  // sends it to the exact test.
   const Float4 zero = splat<Float4>(0.0f);
-  const Int4 mixed_signs = ((u < zero) | (v < zero) | (w < zero)) & ((u > zero) | (v > zero) | (w > zero));
+  const Int4 mixed_signs = (min_keep(min_keep(u, v), w) < zero) & (max_keep(max_keep(u, v), w) > zero);
   const Float4 det = u + v + w;
   const Float4 az = ray.scale_z * a_z, bz = ray.scale_z * b_z, cz = ray.scale_z * c_z;
   const Float4 scaled_t = u * az + v * bz + w * cz;

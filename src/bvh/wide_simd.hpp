@@ -98,6 +98,18 @@ template <class F>
   return reinterpret_cast<F>(reinterpret_cast<I>(value) & 0x7FFFFFFF);
 }
 
+using UInt4 = std::uint32_t __attribute__((vector_size(16)));
+[[gnu::always_inline]] inline UInt4 splat_uint4(std::uint32_t value) { return UInt4{value, value, value, value}; }
+[[gnu::always_inline]] inline UInt4 as_uint4(Float4 value) { return reinterpret_cast<UInt4>(value); }
+// Lane by lane unsigned maximum (PMAXUD where SSE4.1 is there).
+[[gnu::always_inline]] inline UInt4 unsigned_max(UInt4 a, UInt4 b) {
+#if RTACCEL_KERNEL_AVX2 || defined(__SSE4_1__)
+  return reinterpret_cast<UInt4>(_mm_max_epu32(reinterpret_cast<__m128i>(a), reinterpret_cast<__m128i>(b)));
+#else
+  return a > b ? a : b;
+#endif
+}
+
 // Bit i set where lane i of a comparison mask is set (all ones).
 template <class I>
 [[gnu::always_inline]] inline unsigned mask_bits(I mask) {
