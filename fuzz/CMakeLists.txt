@@ -56,6 +56,9 @@ foreach(format obj ply off)
 endforeach()
 rtaccel_add_fuzzer(fuzz_build_trace SOURCES fuzz_build_trace.cpp fuzz_scene.cpp LIBRARIES rtaccel)
 rtaccel_add_fuzzer(fuzz_scene_build SOURCES fuzz_scene_build.cpp LIBRARIES rtaccel)
+rtaccel_add_fuzzer(fuzz_structure_load SOURCES fuzz_structure_load.cpp LIBRARIES rtaccel)
+# fuzz_structure_load calls the loader's internal checksum (src/bvh/wide_serialize.hpp).
+target_include_directories(fuzz_structure_load PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 # The seed-corpus generator (not a fuzzer; run by hand, see docs/fuzzing.md).
 add_executable(fuzz_make_seeds make_seeds.cpp fuzz_scene.cpp)

@@ -18,6 +18,7 @@
 #include "fuzz_scene.hpp"
 #include "rtaccel/io/mesh_import.hpp"
 #include "rtaccel/io/ray_files.hpp"
+#include "rtaccel/saved_structure.hpp"
 
 namespace {
 
@@ -407,6 +408,42 @@ void scene_build_seeds(const fs::path& dir) {
   }
 }
 
+// Saved structures (fuzz_structure_load.cpp's layout: a mode byte, then the
+// file): bvh4 and bvh8 over a triangle, a cube and a small cluster, with the
+// checksum fixed up (mode 1) and as they are (mode 0); an empty tree.
+void structure_load_seeds(const fs::path& dir) {
+  TriangleMesh one;
+  one.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  one.indices = {{0, 1, 2}};
+  TriangleMesh cube;
+  for (int i = 0; i < 8; ++i) cube.positions.push_back({float(i & 1), float((i >> 1) & 1), float((i >> 2) & 1)});
+  cube.indices = {{0, 1, 3}, {0, 3, 2}, {4, 7, 5}, {4, 6, 7}, {0, 4, 5}, {0, 5, 1},
+                  {2, 3, 7}, {2, 7, 6}, {0, 2, 6}, {0, 6, 4}, {1, 5, 7}, {1, 7, 3}};
+  TriangleMesh cluster;
+  for (int i = 0; i < 60; ++i) {
+    const float x = float(i % 5) * 0.2f, y = float((i / 5) % 4) * 0.25f, z = float(i / 20) * 0.3f;
+    const auto base = static_cast<std::uint32_t>(cluster.positions.size());
+    cluster.positions.push_back({x, y, z});
+    cluster.positions.push_back({x + 0.15f, y, z + 0.05f});
+    cluster.positions.push_back({x, y + 0.2f, z + 0.1f});
+    cluster.indices.push_back({base, base + 1, base + 2});
+  }
+  const std::pair<const char*, const TriangleMesh*> meshes[] = {
+      {"triangle", &one}, {"cube", &cube}, {"cluster", &cluster}, {"empty", nullptr}};
+  const TriangleMesh empty;
+  for (const char* accel : {"bvh4", "bvh8"}) {
+    for (const auto& [name, mesh] : meshes) {
+      BuildOptions options;
+      options.accel = accel;
+      options.threads = 1;
+      const std::vector<std::byte> saved = save_structure(*make_accelerator(mesh ? *mesh : empty, options));
+      const std::string file(reinterpret_cast<const char*>(saved.data()), saved.size());
+      write_bytes(dir / (std::string(accel) + "_" + name + ".seed"), std::string(1, '\1') + file);
+      if (mesh == &cube) write_bytes(dir / (std::string(accel) + "_cube_checked.seed"), std::string(1, '\0') + file);
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -419,7 +456,7 @@ int main(int argc, char** argv) {
       {"fuzz_rays_reader", ray_seeds},         {"fuzz_hits_reader", hit_seeds},
       {"fuzz_mesh_import_obj", obj_seeds},     {"fuzz_mesh_import_ply", ply_seeds},
       {"fuzz_mesh_import_off", off_seeds},     {"fuzz_build_trace", build_trace_seeds},
-      {"fuzz_scene_build", scene_build_seeds},
+      {"fuzz_scene_build", scene_build_seeds},   {"fuzz_structure_load", structure_load_seeds},
   };
   try {
     for (const auto& [name, make] : targets) {

@@ -17,7 +17,7 @@ FUZZ_SECONDS=${FUZZ_SECONDS:-60}
 JOBS=${JOBS:-2}
 BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz}
 ALL_TARGETS="fuzz_rays_reader fuzz_hits_reader fuzz_mesh_import_obj fuzz_mesh_import_ply fuzz_mesh_import_off
-             fuzz_build_trace fuzz_scene_build"
+             fuzz_build_trace fuzz_scene_build fuzz_structure_load"
 TARGETS=${FUZZ_TARGETS:-$ALL_TARGETS}
 start=$(date +%s)
 
@@ -54,7 +54,7 @@ built=$(date +%s)
 
 max_len() {
   case "$1" in
-    fuzz_build_trace | fuzz_scene_build) echo 8192 ;;
+    fuzz_build_trace | fuzz_scene_build | fuzz_structure_load) echo 8192 ;;
     *) echo 4096 ;;
   esac
 }

@@ -3,6 +3,7 @@
 add_library(rtaccel
   mesh.cpp
   accelerator.cpp
+  saved_structure.cpp
   naive/naive_accelerator.cpp
   bvh/median_builder.cpp
   bvh/parallel_build.cpp
@@ -16,6 +17,7 @@ add_library(rtaccel
   bvh/wide_bvh.cpp
   bvh/wide_collapse.cpp
   bvh/wide_accelerator.cpp
+  bvh/wide_serialize.cpp
   bvh/wide_kernel_portable.cpp
   bvh/wide_kernel_avx2.cpp
   bvh/wide_kernel_avx512.cpp

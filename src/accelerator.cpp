@@ -88,6 +88,10 @@ std::vector<std::string> accelerator_names() {
   return names;
 }
 
+std::vector<std::byte> Accelerator::save() const {
+  throw InvalidOptions(stats().accel + " cannot be saved (bvh4 and bvh8 can)");
+}
+
 void Accelerator::intersect_filtered(std::span<const Ray>, std::span<Hit>, const HitFilter&) const {
   throw InvalidOptions(stats().accel + " does not support hit filters");
 }

@@ -28,6 +28,8 @@ namespace rtaccel::detail {
 //   template <class Visit> void for_each_triangle_id(Visit&&) const;
 //   void refit(const TriangleMesh&, unsigned threads);
 //   double sah_cost(float traversal_cost, float triangle_cost) const;
+// and, if it can be saved (rtaccel/saved_structure.hpp),
+//   std::vector<std::byte> save(std::size_t mesh_triangles) const;
 template <class Tracer>
 class StructureAccelerator final : public Accelerator {
  public:
@@ -100,6 +102,13 @@ class StructureAccelerator final : public Accelerator {
     } else {
       (void)mesh;
       return false;
+    }
+  }
+  std::vector<std::byte> save() const override {
+    if constexpr (requires { tracer_.save(std::size_t{}); }) {
+      return tracer_.save(stats_.triangles);
+    } else {
+      return Accelerator::save();
     }
   }
 

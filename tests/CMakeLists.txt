@@ -16,6 +16,7 @@ add_executable(rtaccel_core_tests
   core/spatial_split_test.cpp
   core/wide_bvh_test.cpp
   core/ordered_batch_test.cpp
+  core/saved_structure_test.cpp
   core/scene_test.cpp
   core/refit_test.cpp
   core/hit_filter_test.cpp

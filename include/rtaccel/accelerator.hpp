@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -130,6 +131,9 @@ class Accelerator {
     (void)mesh;
     return false;
   }
+  // The structure as a .rtaccel file's bytes (rtaccel/saved_structure.hpp).
+  // bvh4 and bvh8 can be saved; the others throw InvalidOptions.
+  virtual std::vector<std::byte> save() const;
 };
 
 // Thrown for an unknown accelerator name or an option out of range.

@@ -11,6 +11,7 @@
 #include "rtaccel/bvh/wide_bvh.hpp"
 #include "ordered_batch.hpp"
 #include "wide_kernels.hpp"
+#include "wide_serialize.hpp"
 
 namespace rtaccel::bvh {
 
@@ -82,20 +83,16 @@ struct WideTracer {
   double sah_cost(float traversal_cost, float triangle_cost) const {
     return wide_sah_cost(bvh, traversal_cost, triangle_cost);
   }
+  std::vector<std::byte> save(std::size_t mesh_triangles) const { return save_wide(bvh, mesh_triangles); }
 };
 
-}  // namespace
-
+// The accelerator over a built or loaded tree, with its statistics.
 template <int Width>
-std::unique_ptr<Accelerator> make_wide_accelerator(const TriangleMesh& mesh, const BuildOptions& options) {
-  const WideIsa isa = resolve_wide_isa(options.wide_isa);
-  const auto start = std::chrono::steady_clock::now();
-  WideBvh<Width> bvh = collapse_to_wide<Width>(BinnedSahBuilder(options).build(mesh));
-  const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-
+std::unique_ptr<Accelerator> wide_accelerator(WideBvh<Width> bvh, std::size_t mesh_triangles, WideIsa isa,
+                                              const BuildOptions& options, double build_ms) {
   AccelStats stats;
   stats.accel = "bvh" + std::to_string(Width);
-  stats.triangles = mesh.triangle_count();
+  stats.triangles = mesh_triangles;
   stats.valid_triangles = bvh.triangle_references;
   std::size_t leaves = 0, leaf_triangles = 0, max_leaf = 0;
   for (std::uint32_t node_block : bvh.node_blocks) {
@@ -128,7 +125,28 @@ std::unique_ptr<Accelerator> make_wide_accelerator(const TriangleMesh& mesh, con
       WideTracer<Width>{std::move(bvh), wide_kernels<Width>(isa)}, options, std::move(stats));
 }
 
+}  // namespace
+
+template <int Width>
+std::unique_ptr<Accelerator> make_wide_accelerator(const TriangleMesh& mesh, const BuildOptions& options) {
+  const WideIsa isa = resolve_wide_isa(options.wide_isa);
+  const auto start = std::chrono::steady_clock::now();
+  WideBvh<Width> bvh = collapse_to_wide<Width>(BinnedSahBuilder(options).build(mesh));
+  const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return wide_accelerator<Width>(std::move(bvh), mesh.triangle_count(), isa, options, build_ms);
+}
+
+template <int Width>
+std::unique_ptr<Accelerator> load_wide_accelerator(std::span<const std::byte> bytes, const BuildOptions& options) {
+  const WideIsa isa = resolve_wide_isa(options.wide_isa);
+  LoadedWide facts;
+  WideBvh<Width> bvh = load_wide<Width>(bytes, facts);
+  return wide_accelerator<Width>(std::move(bvh), facts.mesh_triangles, isa, options, 0.0);
+}
+
 template std::unique_ptr<Accelerator> make_wide_accelerator<4>(const TriangleMesh&, const BuildOptions&);
 template std::unique_ptr<Accelerator> make_wide_accelerator<8>(const TriangleMesh&, const BuildOptions&);
+template std::unique_ptr<Accelerator> load_wide_accelerator<4>(std::span<const std::byte>, const BuildOptions&);
+template std::unique_ptr<Accelerator> load_wide_accelerator<8>(std::span<const std::byte>, const BuildOptions&);
 
 }  // namespace rtaccel::bvh

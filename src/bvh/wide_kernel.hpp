@@ -13,11 +13,6 @@
 
 #include "wide_simd.hpp"
 
-// Most pending children: each level of the tree pushes at most Width - 1.
-// The wide tree is no deeper than its BVH2 (max_depth <= 64) plus the few
-// levels that split a leaf too large for one reference.
-inline constexpr int kWideStackLevels = 96;
-
 template <int Width>
 struct BoxRay {
   using F = typename Lanes<Width>::F;

@@ -14,6 +14,7 @@ add_library(rtaccel_io
   text_scan.cpp
   file_access.cpp
   ray_files.cpp
+  structure_file.cpp
   scene_file.cpp
   scene_import.cpp
 )

@@ -11,6 +11,7 @@ set(cli_cases
   hits_agree_uniform
   hits_agree_clustered
   hits_agree_small_leaves
+  saved_structure
   help
   error_missing_mesh
   error_malformed_rays

@@ -151,10 +151,36 @@ case_hits_agree_small_leaves() {
   "$CHECK" compare-hits naive.hits sah.hits || fail "bvh-sah with other options disagrees"
 }
 
+# build --out S.rtaccel, then trace --structure S: the same hits as tracing
+# the mesh (and as naive); a saved file that is not a structure, is cut
+# short or was changed is one clear error naming it.
+case_saved_structure() {
+  make_rays diffuse d.rays
+  ok trace --mesh "$MESH" --rays d.rays --accel naive --out naive.hits --repeat 1
+  for accel in bvh4 bvh8; do
+    ok build --mesh "$MESH" --accel "$accel" --out "$accel.rtaccel"
+    grep -q "\"accel\":\"$accel\"" out.txt || fail "build does not report $accel"
+    ok trace --structure "$accel.rtaccel" --rays d.rays --out "$accel.hits" --repeat 1 --threads 1
+    grep -q '"load_ms"' out.txt || fail "trace --structure reports no load time"
+    "$CHECK" compare-hits naive.hits "$accel.hits" || fail "the loaded $accel disagrees with naive"
+    ok trace --structure "$accel.rtaccel" --rays d.rays --occluded --repeat 1 --wide-isa portable
+  done
+  head -c 100 bvh8.rtaccel >cut.rtaccel
+  expect_error 1 cut.rtaccel trace --structure cut.rtaccel --rays d.rays
+  cp bvh8.rtaccel changed.rtaccel
+  printf '\377' | dd of=changed.rtaccel bs=1 seek=200 conv=notrunc 2>/dev/null
+  expect_error 1 checksum trace --structure changed.rtaccel --rays d.rays
+  expect_error 1 'RTAS' trace --structure d.rays --rays d.rays
+  expect_error 1 no-such.rtaccel trace --structure no-such.rtaccel --rays d.rays
+  expect_error 2 'cannot be saved' build --mesh "$MESH" --accel grid --out grid.rtaccel
+  expect_error 2 --structure trace --structure bvh8.rtaccel --mesh "$MESH" --rays d.rays
+  expect_error 1 no-such-dir build --mesh "$MESH" --out no-such-dir/s.rtaccel
+}
+
 case_help() {
   ok --help
   grep -q 'trace' out.txt || fail "--help does not list the subcommands"
-  for sub in scene rays trace info accels; do
+  for sub in scene rays trace build info accels; do
     ok "$sub" --help
     grep -qi 'usage' out.txt || fail "$sub --help prints no usage"
   done

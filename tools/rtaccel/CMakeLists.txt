@@ -9,6 +9,7 @@ add_executable(rtaccel_cli
   commands/scene.cpp
   commands/rays.cpp
   commands/trace.cpp
+  commands/build.cpp
   commands/info.cpp
   commands/accels.cpp
   commands/bench.cpp

@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
                  "rtaccel"};
     app.require_subcommand(1);
     const std::vector<Command> commands = {add_scene_command(app), add_rays_command(app),
-                                           add_trace_command(app), add_info_command(app),
+                                           add_trace_command(app), add_build_command(app), add_info_command(app),
                                            add_accels_command(app), add_bench_command(app),
                                            add_render_command(app)};
     // After the subcommands, so that only the root has it.

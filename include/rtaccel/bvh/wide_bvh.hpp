@@ -82,6 +82,12 @@ bool cpu_has_avx512();
 // else, or for a kernel this CPU (or build) lacks.
 WideIsa resolve_wide_isa(const std::string& name);
 
+// The kernels' stacks: each level of the tree pushes at most Width - 1
+// pending children. A built tree is no deeper than its BVH2 (max_depth <=
+// 64) plus the few levels that split a leaf too large for one reference; a
+// loaded one is checked against this (wide_serialize.hpp).
+inline constexpr int kWideStackLevels = 96;
+
 template <int Width>
 struct WideBvh {
   // Nodes and packs share one array of 32-byte blocks, in depth-first

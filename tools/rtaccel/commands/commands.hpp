@@ -37,6 +37,7 @@ struct Command {
 Command add_scene_command(CLI::App& root);
 Command add_rays_command(CLI::App& root);
 Command add_trace_command(CLI::App& root);
+Command add_build_command(CLI::App& root);
 Command add_info_command(CLI::App& root);
 Command add_accels_command(CLI::App& root);
 Command add_bench_command(CLI::App& root);

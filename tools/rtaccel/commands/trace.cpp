@@ -1,6 +1,6 @@
-// rtaccel trace --mesh M | --scene S --rays R.rays [--out H.hits]: build a
-// structure (or a scene's two levels) once, trace the rays --repeat times,
-// print one JSON line of timings.
+// rtaccel trace --mesh M | --scene S | --structure S.rtaccel --rays R.rays
+// [--out H.hits]: build a structure (or a scene's two levels) once, or load
+// a saved one, trace the rays --repeat times, print one JSON line of timings.
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -19,6 +19,7 @@
 #include "rtaccel/gen/scene_generators.hpp"
 #include "rtaccel/io/ray_files.hpp"
 #include "rtaccel/io/scene_file.hpp"
+#include "rtaccel/io/structure_file.hpp"
 
 namespace rtaccel::cli {
 namespace {
@@ -26,6 +27,7 @@ namespace {
 struct TraceArgs {
   std::string mesh;
   std::string scene;
+  std::string structure;
   std::string rays;
   std::string out;
   bool occluded = false;
@@ -60,7 +62,7 @@ struct Traced {
 };
 
 int run_trace(const TraceArgs& args) {
-  require_mesh_or_scene(args.mesh, args.scene, "--mesh");
+  if (args.structure.empty()) require_mesh_or_scene(args.mesh, args.scene, "--mesh, --structure");
   // The rays first: a bad .rays file is reported before a large scene is built.
   const std::vector<Ray> rays = io::read_rays(args.rays);
 
@@ -68,7 +70,17 @@ int run_trace(const TraceArgs& args) {
   std::unique_ptr<Accelerator> accel;
   io::BuiltScene scene;
   double build_ms = 0;
-  if (args.scene.empty()) {
+  if (!args.structure.empty()) {
+    const auto load_start = std::chrono::steady_clock::now();
+    accel = io::read_structure_file(args.structure, args.build);
+    traced.facts["load_ms"] = elapsed_ms(load_start);
+    traced.intersect = [&](std::span<const Ray> r, std::span<Hit> h) { accel->intersect(r, h); };
+    traced.occluded = [&](std::span<const Ray> r, std::span<std::uint8_t> o) { accel->occluded(r, o); };
+    traced.to_file = [](std::span<Hit>) {};
+    traced.write = [](const std::filesystem::path& file, std::span<const Hit> h) { io::write_hits(file, h); };
+    traced.facts["structure"] = args.structure;
+    traced.facts["triangles"] = accel->stats().triangles;
+  } else if (args.scene.empty()) {
     const TriangleMesh mesh = gen::load_mesh(args.mesh);
     const auto build_start = std::chrono::steady_clock::now();
     accel = build_accelerator(mesh, args.build);
@@ -131,7 +143,7 @@ int run_trace(const TraceArgs& args) {
   const double median_ms = median(trace_ms);
   const double mrays_per_s = median_ms > 0.0 ? double(rays.size()) / (median_ms * 1e3) : 0.0;
   nlohmann::ordered_json line;
-  line["accel"] = args.build.accel;
+  line["accel"] = accel ? accel->stats().accel : args.build.accel;
   line.update(traced.facts);
   line["rays_file"] = args.rays;
   line["rays"] = rays.size();
@@ -153,13 +165,18 @@ int run_trace(const TraceArgs& args) {
 Command add_trace_command(CLI::App& root) {
   auto args = std::make_shared<TraceArgs>();
   CLI::App* app = root.add_subcommand(
-      "trace", "Build a structure over a mesh (or a scene file's instances), trace a .rays file, optionally "
+      "trace", "Build a structure over a mesh (or a scene file's instances), or load a saved one, trace a .rays file, optionally "
                "write the .hits file, and print one JSON line of timings");
   CLI::Option* mesh = app->add_option("--mesh", args->mesh, "Mesh file or scene spec");
-  add_scene_option(*app, args->scene, mesh);
+  CLI::Option* scene = add_scene_option(*app, args->scene, mesh);
+  app->add_option("--structure", args->structure,
+                  "A structure saved by `rtaccel build` (.rtaccel) to trace instead of building one; "
+                  "--threads, --wide-isa and --triangle-test still apply")
+      ->excludes(mesh)
+      ->excludes(scene);
   app->add_option("--rays", args->rays, ".rays file to trace")->required();
   app->add_option("--out", args->out,
-                  ".hits file to write (none when absent): version 1 for --mesh, version 2 (with the mesh and "
+                  ".hits file to write (none when absent): version 1 for --mesh and --structure, version 2 (with the mesh and "
                   "instance of each hit) for --scene");
   app->add_flag("--occluded", args->occluded,
                 "Any-hit query: a hit record (t = 0, prim = 0) for each occluded ray");
