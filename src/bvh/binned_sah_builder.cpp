@@ -159,11 +159,12 @@ std::size_t partition_primitives(std::span<BuildPrimitive> primitives, GoesLeft&
 
 class SahSplitPolicy {
  public:
-  explicit SahSplitPolicy(const BuildOptions& options)
+  SahSplitPolicy(const BuildOptions& options, unsigned leaf_block)
       : bins_(options.sah_bins),
         traversal_cost_(options.sah_traversal_cost),
         triangle_cost_(options.sah_triangle_cost),
-        max_leaf_size_(options.sah_max_leaf_size) {}
+        max_leaf_size_(options.sah_max_leaf_size),
+        leaf_block_(leaf_block) {}
 
   std::optional<NodeSplit> operator()(std::span<BuildPrimitive> primitives, const NodeBounds& node,
                                       bool parallel) const {
@@ -200,7 +201,7 @@ class SahSplitPolicy {
       if (!must_split) return std::nullopt;
       return split_at(primitives, primitives.size() / 2, parallel);
     }
-    const float leaf_cost = triangle_cost_ * float(primitives.size());
+    const float leaf_cost = triangle_cost_ * float(tested(primitives.size()));
     if (!must_split && !(best.cost < leaf_cost)) return std::nullopt;
 
     NodeSplit split;
@@ -256,7 +257,7 @@ class SahSplitPolicy {
       right_min = lanes_min(right_min, bins[occupied[j]].min);
       right_max = lanes_max(right_max, bins[occupied[j]].max);
       right_count += counts[occupied[j]];
-      right_cost[j] = half_area(right_min, right_max) * float(right_count);
+      right_cost[j] = half_area(right_min, right_max) * float(tested(right_count));
     }
     const float inverse_node_area = 1.0f / node_bounds.half_area();
     Lanes left_min = bins[occupied[0]].min, left_max = bins[occupied[0]].max;
@@ -266,25 +267,30 @@ class SahSplitPolicy {
       left_max = lanes_max(left_max, bins[occupied[j]].max);
       left_count += counts[occupied[j]];
       const float cost = traversal_cost_ + triangle_cost_ * inverse_node_area *
-                                               (half_area(left_min, left_max) * float(left_count) + right_cost[j + 1]);
+                                               (half_area(left_min, left_max) * float(tested(left_count)) +
+                                                right_cost[j + 1]);
       if (cost < best.cost) best = {axis, occupied[j] + 1, cost};
     }
   }
 
+  // Triangles a leaf of `count` costs to test: whole blocks of leaf_block_.
+  std::size_t tested(std::size_t count) const { return (count + leaf_block_ - 1) / leaf_block_ * leaf_block_; }
+
   unsigned bins_;
   float traversal_cost_, triangle_cost_;
   std::size_t max_leaf_size_;
+  std::size_t leaf_block_;
 };
 
 }  // namespace
 
 Bvh2 BinnedSahBuilder::build(const TriangleMesh& mesh) const {
-  return build_top_down(mesh, options_.max_depth, options_.threads, SahSplitPolicy(options_));
+  return build_top_down(mesh, options_.max_depth, options_.threads, SahSplitPolicy(options_, leaf_block_));
 }
 
 std::vector<Bvh2Node> BinnedSahBuilder::build(std::span<const Aabb> boxes,
                                               std::vector<std::uint32_t>& leaf_order) const {
-  return build_top_down(boxes, options_.max_depth, options_.threads, SahSplitPolicy(options_), leaf_order);
+  return build_top_down(boxes, options_.max_depth, options_.threads, SahSplitPolicy(options_, leaf_block_), leaf_order);
 }
 
 }  // namespace rtaccel::bvh

@@ -131,7 +131,7 @@ template <int Width>
 std::unique_ptr<Accelerator> make_wide_accelerator(const TriangleMesh& mesh, const BuildOptions& options) {
   const WideIsa isa = resolve_wide_isa(options.wide_isa);
   const auto start = std::chrono::steady_clock::now();
-  WideBvh<Width> bvh = collapse_to_wide<Width>(BinnedSahBuilder(options).build(mesh));
+  WideBvh<Width> bvh = collapse_to_wide<Width>(BinnedSahBuilder(options, kPackWidth).build(mesh));
   const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return wide_accelerator<Width>(std::move(bvh), mesh.triangle_count(), isa, options, build_ms);
 }

@@ -17,7 +17,11 @@ class BinnedSahBuilder {
  public:
   // Uses sah_bins, sah_traversal_cost, sah_triangle_cost, sah_max_leaf_size (a
   // leaf never holds more triangles, except at max_depth) and max_depth.
-  explicit BinnedSahBuilder(const BuildOptions& options) : options_(options) {}
+  // leaf_block: triangles the leaf test takes at once (the wide BVHs' packs
+  // of 4); the SAH counts a leaf's triangles rounded up to whole blocks, as
+  // Embree's builders do, since a part-filled block costs a full test.
+  explicit BinnedSahBuilder(const BuildOptions& options, unsigned leaf_block = 1)
+      : options_(options), leaf_block_(leaf_block == 0 ? 1 : leaf_block) {}
   Bvh2 build(const TriangleMesh& mesh) const;
   // A tree over arbitrary boxes (a scene's instances, a user's primitives):
   // boxes that are empty or not finite are left out; leaf_order receives
@@ -27,6 +31,7 @@ class BinnedSahBuilder {
 
  private:
   BuildOptions options_;
+  unsigned leaf_block_;
 };
 
 }  // namespace rtaccel::bvh
