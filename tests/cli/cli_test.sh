@@ -160,6 +160,7 @@ case_saved_structure() {
   for accel in bvh4 bvh8; do
     ok build --mesh "$MESH" --accel "$accel" --out "$accel.rtaccel"
     grep -q "\"accel\":\"$accel\"" out.txt || fail "build does not report $accel"
+    grep -q '"structure_bytes":[1-9]' out.txt || fail "build does not report the structure's bytes"
     ok trace --structure "$accel.rtaccel" --rays d.rays --out "$accel.hits" --repeat 1 --threads 1
     grep -q '"load_ms"' out.txt || fail "trace --structure reports no load time"
     "$CHECK" compare-hits naive.hits "$accel.hits" || fail "the loaded $accel disagrees with naive"

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -23,9 +24,14 @@ struct BuildArgs {
 
 int run_build(const BuildArgs& args) {
   const TriangleMesh mesh = gen::load_mesh(args.mesh);
+  // The build's own peak: resident memory at its highest during the build,
+  // less what the process held before it (the mesh, the libraries).
+  const bool peak_reset = reset_peak_resident_memory();
+  const std::optional<ResidentMemory> before = resident_memory();
   const auto build_start = std::chrono::steady_clock::now();
   const std::unique_ptr<Accelerator> accel = build_accelerator(mesh, args.build);
   const double build_ms = elapsed_ms(build_start);
+  const std::optional<ResidentMemory> after = resident_memory();
   const auto save_start = std::chrono::steady_clock::now();
   io::write_structure_file(args.out, *accel);
   const double save_ms = elapsed_ms(save_start);
@@ -38,6 +44,8 @@ int run_build(const BuildArgs& args) {
   line["build_ms"] = build_ms;
   line["save_ms"] = save_ms;
   line["structure_bytes"] = stats.total_bytes();
+  if (peak_reset && before && after && after->peak >= before->current)
+    line["peak_build_bytes"] = after->peak - before->current;
   line["file_bytes"] = std::filesystem::file_size(args.out);
   line["out"] = args.out;
   std::cout << line.dump() << '\n';

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -77,5 +78,15 @@ unsigned resolved_threads(unsigned requested);
 
 // Milliseconds since `start`, on the steady clock.
 double elapsed_ms(std::chrono::steady_clock::time_point start);
+
+// The process's resident memory and its peak (Linux: VmRSS and VmHWM of
+// /proc/self/status), in bytes; nullopt where the system does not say.
+struct ResidentMemory {
+  std::size_t current = 0, peak = 0;
+};
+std::optional<ResidentMemory> resident_memory();
+// Starts the peak over from the current resident memory (Linux: "5" to
+// /proc/self/clear_refs); false where that cannot be done.
+bool reset_peak_resident_memory();
 
 }  // namespace rtaccel::cli

@@ -1,6 +1,7 @@
 // Options and helpers shared by the subcommands.
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <string>
 #include <thread>
@@ -180,6 +181,27 @@ unsigned resolved_threads(unsigned requested) {
 double elapsed_ms(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
       .count();
+}
+
+std::optional<ResidentMemory> resident_memory() {
+  std::ifstream status("/proc/self/status");
+  ResidentMemory memory;
+  bool current = false, peak = false;
+  for (std::string line; std::getline(status, line);) {
+    // "VmRSS:     1234 kB"
+    const auto kilobytes = [&]() { return std::size_t(std::stoull(line.substr(line.find(':') + 1))) * 1024; };
+    if (line.rfind("VmRSS:", 0) == 0) memory.current = kilobytes(), current = true;
+    if (line.rfind("VmHWM:", 0) == 0) memory.peak = kilobytes(), peak = true;
+  }
+  if (!current || !peak) return std::nullopt;
+  return memory;
+}
+
+bool reset_peak_resident_memory() {
+  std::ofstream clear_refs("/proc/self/clear_refs");
+  clear_refs << "5";
+  clear_refs.flush();
+  return bool(clear_refs);
 }
 
 }  // namespace rtaccel::cli
