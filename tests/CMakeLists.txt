@@ -17,6 +17,7 @@ add_executable(rtaccel_core_tests
   core/wide_bvh_test.cpp
   core/ordered_batch_test.cpp
   core/saved_structure_test.cpp
+  core/morton_builder_test.cpp
   core/scene_test.cpp
   core/refit_test.cpp
   core/hit_filter_test.cpp

@@ -49,6 +49,10 @@ struct BuildOptions {
   // "portable" (SSE2 on x86-64, plain code elsewhere); naming a kernel the
   // CPU lacks is an error.
   std::string wide_isa = "auto";
+  // Wide BVHs: the binary tree they collapse. "sah": binned SAH with leaves
+  // costed in whole packs (the default); "morton": a linear BVH
+  // (bvh/morton_builder.hpp), for structures rebuilt every frame.
+  std::string wide_builder = "sah";
 
   // Uniform grid: about grid_lambda * triangles cells (Cleary and Wyvill 1988),
   // never more than grid_max_cells. A sweep of lambda = 0.5..16 on bunny00,

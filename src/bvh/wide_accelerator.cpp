@@ -7,6 +7,7 @@
 
 #include "../structure_accelerator.hpp"
 #include "rtaccel/bvh/binned_sah_builder.hpp"
+#include "rtaccel/bvh/morton_builder.hpp"
 #include "rtaccel/bvh/refit.hpp"
 #include "rtaccel/bvh/wide_bvh.hpp"
 #include "ordered_batch.hpp"
@@ -131,7 +132,11 @@ template <int Width>
 std::unique_ptr<Accelerator> make_wide_accelerator(const TriangleMesh& mesh, const BuildOptions& options) {
   const WideIsa isa = resolve_wide_isa(options.wide_isa);
   const auto start = std::chrono::steady_clock::now();
-  WideBvh<Width> bvh = collapse_to_wide<Width>(BinnedSahBuilder(options, kPackWidth).build(mesh));
+  if (options.wide_builder != "sah" && options.wide_builder != "morton")
+    throw InvalidOptions("wide_builder must be sah or morton, got '" + options.wide_builder + "'");
+  WideBvh<Width> bvh = collapse_to_wide<Width>(options.wide_builder == "morton"
+                                                   ? MortonBuilder(options, kPackWidth).build(mesh)
+                                                   : BinnedSahBuilder(options, kPackWidth).build(mesh));
   const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return wide_accelerator<Width>(std::move(bvh), mesh.triangle_count(), isa, options, build_ms);
 }

@@ -1,5 +1,6 @@
 // BVH2 -> wide BVH collapse, and the wide tree's SAH cost.
 #include <algorithm>
+#include <cstring>
 #include <limits>
 #include <new>
 #include <stdexcept>
@@ -82,7 +83,10 @@ class WideCollapser {
     const std::size_t first = wide_.blocks.size();
     if (first + WideBvh<Width>::kNodeBlocks > ChildRef::kLeafBit)
       throw std::length_error("wide BVH: more than 2^31 blocks of nodes and packs");
+    // Zeroed first, padding included (bvh4's node has 16 bytes of it), so
+    // that the blocks, and a saved structure's bytes, depend on the tree only.
     WideNode<Width> empty;
+    std::memset(&empty, 0, sizeof empty);
     for (int slot = 0; slot < Width; ++slot) {
       for (int axis = 0; axis < 3; ++axis) {
         empty.bounds[axis][slot] = std::numeric_limits<float>::infinity();
@@ -91,7 +95,7 @@ class WideCollapser {
       empty.child[slot] = 0;
     }
     wide_.blocks.resize(first + WideBvh<Width>::kNodeBlocks);
-    new (wide_.blocks.data() + first) WideNode<Width>(empty);
+    std::memcpy(wide_.blocks.data() + first, &empty, sizeof empty);
     const auto index = static_cast<std::uint32_t>(first);
     wide_.node_blocks.push_back(index);
     return index;

@@ -117,6 +117,20 @@ TEST(SavedStructure, LoadedTreesRefit) {
   expect_same_hits(test::trace_closest(*loaded, rays), want, "after a refused refit");
 }
 
+// The file depends on the tree only: the same build on one thread and on
+// two (the same tree) saves to the same bytes, node padding included.
+TEST(SavedStructure, TheSameTreeSavesToTheSameBytes) {
+  const TriangleMesh mesh = gen::clustered_triangles(3000, 8);
+  for (const char* accel : {"bvh4", "bvh8"}) {
+    BuildOptions options;
+    options.accel = accel;
+    options.threads = 1;
+    const std::vector<std::byte> one = save_structure(*make_accelerator(mesh, options));
+    options.threads = 2;
+    EXPECT_EQ(save_structure(*make_accelerator(mesh, options)), one) << accel;
+  }
+}
+
 TEST(SavedStructure, OnlyWideTreesCanBeSaved) {
   BuildOptions options;
   options.accel = "bvh-sah";

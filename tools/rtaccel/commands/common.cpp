@@ -107,6 +107,11 @@ void add_build_options(CLI::App& app, BuildOptions& options, bool with_accel) {
                  "bvh4/bvh8: SIMD kernel (auto = the widest the CPU has: avx512, avx2, portable)")
       ->check(CLI::IsMember({"auto", "portable", "avx2", "avx512"}))
       ->capture_default_str();
+  app.add_option("--wide-builder", options.wide_builder,
+                 "bvh4/bvh8: the binary tree under the wide one: sah (binned SAH) or morton (a linear BVH: "
+                 "several times faster to build, slower to trace)")
+      ->check(CLI::IsMember({"sah", "morton"}))
+      ->capture_default_str();
   app.add_option("--grid-lambda", options.grid_lambda,
                  "Grid: about this many cells per triangle")
       ->check(finite_validator())

@@ -1,0 +1,28 @@
+// A linear BVH (Lauterbach et al. 2009, "Fast BVH Construction on GPUs";
+// Karras 2012): the triangles sorted along a Morton curve of their
+// centroids, then every node split where its range's codes first differ.
+// Much faster to build than binned SAH (one sort and a bounds pass per
+// level, no binning), with a worse tree: the fast builder for structures
+// rebuilt every frame. The wide BVHs take it with BuildOptions::wide_builder
+// = "morton".
+#pragma once
+
+#include "rtaccel/accelerator.hpp"
+#include "rtaccel/bvh/bvh2.hpp"
+
+namespace rtaccel::bvh {
+
+class MortonBuilder {
+ public:
+  // Uses threads and max_depth; leaves hold at most leaf_size triangles
+  // (except at max_depth, or where codes coincide past it).
+  explicit MortonBuilder(const BuildOptions& options, unsigned leaf_size = 4)
+      : options_(options), leaf_size_(leaf_size == 0 ? 1 : leaf_size) {}
+  Bvh2 build(const TriangleMesh& mesh) const;
+
+ private:
+  BuildOptions options_;
+  unsigned leaf_size_;
+};
+
+}  // namespace rtaccel::bvh

@@ -1,0 +1,122 @@
+#include "rtaccel/bvh/morton_builder.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include <tbb/parallel_sort.h>
+
+#include "top_down_builder.hpp"
+
+namespace rtaccel::bvh {
+
+namespace {
+
+constexpr int kBitsPerAxis = 21;  // 63-bit codes
+
+// The low 21 bits of v spread to every third bit.
+std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffull;
+  v = (v | v << 16) & 0x1f0000ff0000ffull;
+  v = (v | v << 8) & 0x100f00f00f00f00full;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ull;
+  v = (v | v << 2) & 0x1249249249249249ull;
+  return v;
+}
+
+struct MortonKey {
+  std::uint64_t code;
+  std::uint32_t index;
+  bool operator<(const MortonKey& other) const {
+    return code < other.code || (code == other.code && index < other.index);
+  }
+};
+
+// Splits a node's range of the sorted primitives where the highest bit in
+// which its first and last codes differ turns from 0 to 1 (every code in
+// the range shares the bits above it); a range of equal codes is halved.
+class MortonSplitPolicy {
+ public:
+  MortonSplitPolicy(const BuildPrimitive* base, const std::uint64_t* codes, std::size_t leaf_size)
+      : base_(base), codes_(codes), leaf_size_(leaf_size) {}
+
+  std::optional<NodeSplit> operator()(std::span<BuildPrimitive> primitives, const NodeBounds&, bool parallel) const {
+    const std::size_t count = primitives.size();
+    if (count <= leaf_size_) return std::nullopt;
+    const std::uint64_t* codes = codes_ + (primitives.data() - base_);
+    const std::uint64_t first = codes[0], last = codes[count - 1];
+    std::size_t middle = count / 2;
+    if (first != last) {
+      const std::uint64_t bit = std::uint64_t{1} << (63 - std::countl_zero(first ^ last));
+      middle = std::size_t(std::partition_point(codes, codes + count, [&](std::uint64_t c) { return (c & bit) == 0; }) -
+                           codes);
+    }
+    return split_at(primitives, middle, parallel);
+  }
+
+ private:
+  const BuildPrimitive* base_;
+  const std::uint64_t* codes_;
+  std::size_t leaf_size_;
+};
+
+}  // namespace
+
+Bvh2 MortonBuilder::build(const TriangleMesh& mesh) const {
+  std::vector<BuildPrimitive> primitives = make_build_primitives(mesh);
+  std::vector<std::uint64_t> codes(primitives.size());
+  const bool parallel = options_.threads != 1;
+  run_build_arena(options_.threads, [&] {
+    // Codes on a 2^21 grid over the centroids' box.
+    const Aabb centroids = bounds_of(primitives, parallel).centroids;
+    Vec3f scale;
+    for (int axis = 0; axis < 3; ++axis) {
+      const float extent = centroids.max[axis] - centroids.min[axis];
+      scale[axis] = extent > 0.0f && std::isfinite(extent) ? float((1u << kBitsPerAxis) - 1) / extent : 0.0f;
+    }
+    std::vector<MortonKey> keys(primitives.size());
+    const auto make_keys = [&](std::size_t, std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) {
+        std::uint64_t code = 0;
+        for (int axis = 0; axis < 3; ++axis) {
+          const float cell = (primitives[i].centroid[axis] - centroids.min[axis]) * scale[axis];
+          const auto quantised = static_cast<std::uint64_t>(std::clamp(cell, 0.0f, float((1u << kBitsPerAxis) - 1)));
+          code |= spread_bits(quantised) << axis;
+        }
+        keys[i] = {code, static_cast<std::uint32_t>(i)};
+      }
+    };
+    if (parallel) {
+      for_each_chunk(primitives.size(), kParallelChunk, make_keys);
+      tbb::parallel_sort(keys.begin(), keys.end());
+    } else {
+      make_keys(0, 0, primitives.size());
+      std::sort(keys.begin(), keys.end());
+    }
+    std::vector<BuildPrimitive> sorted(primitives.size());
+    const auto gather = [&](std::size_t, std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) {
+        sorted[i] = primitives[keys[i].index];
+        codes[i] = keys[i].code;
+      }
+    };
+    if (parallel) {
+      for_each_chunk(primitives.size(), kParallelChunk, gather);
+    } else {
+      gather(0, 0, primitives.size());
+    }
+    primitives = std::move(sorted);
+  });
+  Bvh2 bvh;
+  const MortonSplitPolicy policy(primitives.data(), codes.data(), leaf_size_);
+  bvh.nodes = build_top_down(std::span<BuildPrimitive>(primitives), options_.max_depth, options_.threads, policy,
+                             [&](bool parallel_store) { store_leaf_order(mesh, primitives, parallel_store, bvh); });
+  return bvh;
+}
+
+}  // namespace rtaccel::bvh
