@@ -23,6 +23,10 @@ struct BuildArgs {
 };
 
 int run_build(const BuildArgs& args) {
+  // Before the mesh is read and built: only the wide BVHs can be saved
+  // (Accelerator::save), and a large build is a long wait for that error.
+  if (args.build.accel != "bvh4" && args.build.accel != "bvh8")
+    throw InvalidOptions(args.build.accel + " cannot be saved (bvh4 and bvh8 can)");
   const TriangleMesh mesh = gen::load_mesh(args.mesh);
   // The build's own peak: resident memory at its highest during the build,
   // less what the process held before it (the mesh, the libraries).
