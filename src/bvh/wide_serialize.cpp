@@ -69,8 +69,9 @@ struct Header {
 };
 
 Header read_header(std::span<const std::byte> bytes) {
-  if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 4) != 0)
-    fail("not a .rtaccel structure file (no RTAS magic)");
+  if (bytes.size() < 8)
+    fail("not a .rtaccel structure file: " + std::to_string(bytes.size()) + " bytes, too short for its header");
+  if (std::memcmp(bytes.data(), kMagic, 4) != 0) fail("not a .rtaccel structure file (no RTAS magic)");
   const std::uint32_t version = load_u32(bytes.data() + 4);
   if (version != kVersion)
     fail(".rtaccel version " + std::to_string(version) + "; this build reads version " + std::to_string(kVersion));
