@@ -22,6 +22,7 @@ add_library(rtaccel_bench STATIC
   json_fields.cpp
   # The goal table: the goal structure against Embree's best query form.
   goal_run.cpp
+  builder_run.cpp
   goal_probe.cpp
   goal_cell.cpp
   interleaved_timing.cpp

@@ -14,6 +14,7 @@
 #include "bench/animation.hpp"
 #include "bench/bench.hpp"
 #include "bench/clock.hpp"
+#include "bench/builder_run.hpp"
 #include "bench/embree_tracer.hpp"
 #include "bench/goal_run.hpp"
 #include "bench/json_fields.hpp"
@@ -150,6 +151,11 @@ Json run_bench(const BenchConfig& config) {
   for (std::size_t s = 0; s < loaded.size(); ++s) {
     run.progress.scene(s, loaded.size(), loaded[s].spec);
     result["scenes"].push_back(run_scene(loaded[s], run));
+    if (config.builders.enabled) {
+      run.progress.say("-", "builders");
+      if (!result.contains("builders")) result["builders"] = Json::array();
+      result["builders"].push_back(run_builders(loaded[s].name, loaded[s].mesh, effective, run.threads, images_dir));
+    }
     loaded[s] = LoadedScene{};  // free the mesh
   }
   if (animation_wanted(config)) {  // config: effective has the default scenes filled in

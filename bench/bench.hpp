@@ -88,6 +88,14 @@ struct GoalConfig {
   double single_target = 1.0;
 };
 
+// The builders section (builder_run.hpp): off unless asked for.
+struct BuildersConfig {
+  bool enabled = false;
+  std::vector<unsigned> threads = {1, 2};  // build thread counts
+  unsigned repeat = 3;                     // builds per contender and thread count (the median is reported)
+  gen::RayKind kind = gen::RayKind::diffuse;  // traced on the run's thread count, the median of `repeat`
+};
+
 struct BenchConfig {
   // Scene specs or mesh files; empty: default_scenes(quick, mesh_dir).
   std::vector<std::string> scenes;
@@ -119,6 +127,7 @@ struct BenchConfig {
   BuildOptions build;              // builder options (accel and threads are set per run)
   AnimationConfig animation;
   GoalConfig goal;
+  BuildersConfig builders;
   // Progress lines ("bench: [1/3] uniform:1000 | bvh-sah | build") go here;
   // nullptr: quiet.
   std::ostream* progress = nullptr;

@@ -91,6 +91,7 @@ class TriangleScene final : public EmbreeScene {
   }
 
   AccelStats stats() const override { return stats_; }
+  std::size_t device_bytes() const override { return tracer_.device.bytes(); }
 
  private:
   void check_supported(EmbreeQuery query) const {

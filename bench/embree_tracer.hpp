@@ -70,6 +70,9 @@ class EmbreeScene {
   // accel "embree", the triangle counts and build_ms (device creation,
   // buffer setup and rtcCommitScene).
   virtual AccelStats stats() const = 0;
+  // What the device holds by its memory monitor after the build: the
+  // structure and Embree's copy of the vertex and index buffers.
+  virtual std::size_t device_bytes() const = 0;
 };
 
 // Builds the scene: options.query is not used. Throws std::runtime_error

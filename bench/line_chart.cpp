@@ -183,6 +183,12 @@ render::Image draw_line_chart(const LineChart& chart) {
       const double x1 = frame.to_x(series.x[i]), y1 = frame.to_y(series.y[i]);
       draw_segment(image, frame, x0, y0, x1, y1, series.colour, series.dashed, dash_phase);
     }
+    if (!series.markers) continue;
+    for (std::size_t i = 0; i < series.x.size() && i < series.y.size(); ++i) {
+      if (!std::isfinite(series.x[i]) || !std::isfinite(series.y[i])) continue;
+      const long px = frame.pixel_x(series.x[i]), py = frame.pixel_y(series.y[i]);
+      image.fill_rect(px - 3 * s, py - 3 * s, 6 * s + 1, 6 * s + 1, series.colour);
+    }
   }
 
   // The legend, under the x axis label, where it hides no line.

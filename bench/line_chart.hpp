@@ -17,6 +17,7 @@ struct ChartSeries {
   render::Rgb8 colour;
   bool dashed = false;
   std::vector<double> x, y;  // the points, joined in order; a non-finite y breaks the line
+  bool markers = false;       // a filled square at every point (a series of one point shows only so)
 };
 
 struct LineChart {

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "bench/animation_tables.hpp"
+#include "bench/builder_run.hpp"
 #include "bench/bench.hpp"
 #include "bench/findings.hpp"
 #include "bench/goal_tables.hpp"
@@ -105,6 +106,7 @@ std::string format_report(const Json& result) {
          "counting traversal (run once, untimed). x naive: throughput over naive's; x embree: throughput relative to "
          "Embree's on the same rays and threads.\n";
   if (has_goal(result)) out << '\n' << goal_markdown(result);
+  if (result.contains("builders")) out << '\n' << builders_markdown(result["builders"]);
   if (result.contains("animation")) out << '\n' << animation_markdown(result["animation"]);
   return out.str();
 }

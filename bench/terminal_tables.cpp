@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "bench/animation_tables.hpp"
+#include "bench/builder_run.hpp"
 #include "bench/bench.hpp"
 #include "bench/goal_tables.hpp"
 #include "bench/number_format.hpp"
@@ -28,6 +29,7 @@ std::string format_table(const Json& result) {
   out << "\nnodes/ray, tris/ray: boxes (grid: cells) visited and triangles tested per " << cost_kind(kinds)
       << " ray. x naive, x embree: throughput ratio, geometric mean over the ray kinds.\n";
   if (has_goal(result)) out << goal_text(result);
+  if (result.contains("builders")) out << builders_text(result["builders"]);
   if (result.contains("animation")) out << animation_text(result["animation"]);
   out << "Total " << significant(number_or_zero(result["wall_s"])) << " s";
   if (result.contains("load_average") && result["load_average"]["start"].is_number()) {

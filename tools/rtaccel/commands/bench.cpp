@@ -146,6 +146,14 @@ Command add_bench_command(CLI::App& root) {
                 "Also run the goal table (bvh8 against Embree at its best) with chosen --accels; it runs by default "
                 "wherever bvh8 and embree are both measured");
   app->add_flag("--no-goal", args->no_goal, "Skip the goal table")->excludes("--goal");
+  app->add_flag("--builders", config.builders.enabled,
+                "Also run the builders section: bvh8's builders (sah, morton) and Embree's low, medium and high "
+                "builds, each on --builders-threads, with bytes per triangle, diffuse ns/ray and a Pareto chart");
+  app->add_option("--builders-threads", config.builders.threads,
+                  "Builders section: comma-separated build thread counts")
+      ->delimiter(',')
+      ->check(CLI::Range(1u, 1024u))
+      ->capture_default_str();
   app->add_option("--goal-threads", config.goal.threads,
                   "Goal table: comma-separated thread counts of its cells (e.g. 1,2); default the run's --threads")
       ->delimiter(',')
