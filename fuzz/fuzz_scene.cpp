@@ -71,6 +71,7 @@ void decode_options(std::uint8_t options, std::uint8_t encoding, BuildOptions& o
   out.max_depth = (options & 0x80) ? 3 : 64;
   static constexpr std::array<float, 4> kLambda = {4.0f, 0.25f, 32.0f, 1000.0f};
   out.grid_lambda = kLambda[(encoding >> 2) & 3];
+  out.wide_builder = (encoding & 0x10) ? "morton" : "sah";
 }
 
 float decode_t(int selector, ByteReader& in, bool is_tmax) {

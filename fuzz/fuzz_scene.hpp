@@ -11,6 +11,7 @@
 //   u8  encoding  bits 0-1: coordinates  0 lattice, 1 raw float32,
 //                           2 lattice * f32 scale, 3 lattice + f32 offset
 //                 bits 2-3: grid_lambda  4, 0.25, 32, 1000
+//                 bit 4: wide_builder morton instead of sah (bvh4, bvh8)
 //   [f32 scale or offset, for coordinate encodings 2 and 3]
 //   u8  vertex count (0..255)
 //   u16 triangle count (little-endian, taken mod 401)

@@ -186,6 +186,16 @@ void build_trace_seeds(const fs::path& dir) {
   }
   {
     SceneBytes s;
+    s.u8(0).u8(1 << 4);  // the wide BVHs over a Morton tree
+    save("lattice_morton", lattice_rays(lattice_mesh(s)));
+  }
+  {
+    SceneBytes s;
+    s.u8(0x80).u8(1 << 4 | 2).f32(1e35f);  // Morton, depth 3, huge scale
+    save("lattice_morton_depth3_huge", lattice_rays(lattice_mesh(s)));
+  }
+  {
+    SceneBytes s;
     s.u8(0).u8(2).f32(1e35f);  // huge scale: overflowing extents
     save("lattice_scale_huge", lattice_rays(lattice_mesh(s)));
   }
