@@ -92,13 +92,18 @@ Bvh2 MortonBuilder::build(const TriangleMesh& mesh) const {
     Vec3f scale;
     for (int axis = 0; axis < 3; ++axis) {
       const float extent = centroids.max[axis] - centroids.min[axis];
-      scale[axis] = extent > 0.0f && std::isfinite(extent) ? float((1u << kBitsPerAxis) - 1) / extent : 0.0f;
+      // 0 where the extent is 0, overflows, or is so small that the scale does.
+      const float cells = float((1u << kBitsPerAxis) - 1) / extent;
+      scale[axis] = extent > 0.0f && std::isfinite(extent) && std::isfinite(cells) ? cells : 0.0f;
     }
     std::vector<MortonKey> keys(primitives.size());
     const auto make_keys = [&](std::size_t, std::size_t begin, std::size_t end) {
       for (std::size_t i = begin; i < end; ++i) {
         std::uint64_t code = 0;
         for (int axis = 0; axis < 3; ++axis) {
+          // An axis without extent (or whose extent overflows) stays 0: its
+          // difference could be infinite, and infinity times 0 is NaN.
+          if (scale[axis] == 0.0f) continue;
           const float cell = (primitives[i].centroid[axis] - centroids.min[axis]) * scale[axis];
           const auto quantised = static_cast<std::uint64_t>(std::clamp(cell, 0.0f, float((1u << kBitsPerAxis) - 1)));
           code |= spread_bits(quantised) << axis;

@@ -43,9 +43,39 @@ TriangleMesh far_clusters() {
   return mesh;
 }
 
+// Centroids spread over more than FLT_MAX: their box's extent overflows.
+TriangleMesh overflowing_extent() {
+  TriangleMesh mesh = gen::uniform_triangles(200, 3);
+  const float big = 3e38f;
+  for (float x : {-big, big}) {
+    const auto base = static_cast<std::uint32_t>(mesh.positions.size());
+    mesh.positions.push_back({x, 0, 0});
+    mesh.positions.push_back({x * 0.5f, 1, 0});
+    mesh.positions.push_back({x, 0, 1});
+    mesh.indices.push_back({base, base + 1, base + 2});
+  }
+  return mesh;
+}
+
+// Flat triangles whose planes lie a few denormals apart: along z the
+// centroids' extent is so small that the grid's scale would overflow.
+TriangleMesh denormal_extent() {
+  TriangleMesh mesh;
+  for (int i = 0; i < 40; ++i) {
+    const auto base = static_cast<std::uint32_t>(mesh.positions.size());
+    const float x = float(i % 8) * 0.25f, y = float(i / 8) * 0.25f, z = 1e-44f * float(i % 3);
+    mesh.positions.push_back({x, y, z});
+    mesh.positions.push_back({x + 0.2f, y, z});
+    mesh.positions.push_back({x, y + 0.2f, z});
+    mesh.indices.push_back({base, base + 1, base + 2});
+  }
+  return mesh;
+}
+
 TEST(MortonBuilder, WideTreesAgreeWithNaiveBitForBit) {
   const std::vector<TriangleMesh> meshes = {gen::displaced_sphere(14), gen::uniform_triangles(3000, 2),
-                                            coincident_and_sphere(), far_clusters()};
+                                            coincident_and_sphere(), far_clusters(), overflowing_extent(),
+                                            denormal_extent()};
   for (const char* accel : {"bvh4", "bvh8"}) {
     for (std::size_t m = 0; m < meshes.size(); ++m) {
       const TriangleMesh& mesh = meshes[m];
