@@ -134,8 +134,11 @@ std::unique_ptr<Accelerator> make_wide_accelerator(const TriangleMesh& mesh, con
   const auto start = std::chrono::steady_clock::now();
   if (options.wide_builder != "sah" && options.wide_builder != "morton")
     throw InvalidOptions("wide_builder must be sah or morton, got '" + options.wide_builder + "'");
+  // Morton leaves of up to two packs: against leaves of one, measured on
+  // armadillo, bunny00, refined_elephant and the 1M soups, the build took
+  // 0.6x as long, the tree 0.75x the bytes, and traced 1.0–1.1x as fast.
   WideBvh<Width> bvh = collapse_to_wide<Width>(options.wide_builder == "morton"
-                                                   ? MortonBuilder(options, kPackWidth).build(mesh)
+                                                   ? MortonBuilder(options, 2 * kPackWidth).build(mesh)
                                                    : BinnedSahBuilder(options, kPackWidth).build(mesh));
   const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return wide_accelerator<Width>(std::move(bvh), mesh.triangle_count(), isa, options, build_ms);
