@@ -1,22 +1,51 @@
 #include <algorithm>
 
 #include "build_input.hpp"
+#include "top_down_builder.hpp"
 
 namespace rtaccel::bvh {
+
+namespace {
+
+BuildPrimitive primitive_of(const TriangleMesh& mesh, std::size_t i) {
+  BuildPrimitive primitive;
+  for (std::uint32_t vertex : mesh.indices[i]) primitive.bounds.extend(mesh.positions[vertex]);
+  // Halve before adding so that boxes near the float range do not overflow.
+  primitive.centroid = primitive.bounds.min * 0.5f + primitive.bounds.max * 0.5f;
+  primitive.triangle_id = static_cast<std::uint32_t>(i);
+  return primitive;
+}
+
+}  // namespace
 
 std::vector<BuildPrimitive> make_build_primitives(const TriangleMesh& mesh) {
   const MeshValidation validation = mesh.validate();
   std::vector<BuildPrimitive> primitives;
   primitives.reserve(validation.valid);
-  for (std::size_t i = 0; i < mesh.indices.size(); ++i) {
-    if (validation.flags[i] != TriangleFlag::valid) continue;
-    BuildPrimitive primitive;
-    for (std::uint32_t vertex : mesh.indices[i]) primitive.bounds.extend(mesh.positions[vertex]);
-    // Halve before adding so that boxes near the float range do not overflow.
-    primitive.centroid = primitive.bounds.min * 0.5f + primitive.bounds.max * 0.5f;
-    primitive.triangle_id = static_cast<std::uint32_t>(i);
-    primitives.push_back(primitive);
-  }
+  for (std::size_t i = 0; i < mesh.indices.size(); ++i)
+    if (validation.flags[i] == TriangleFlag::valid) primitives.push_back(primitive_of(mesh, i));
+  return primitives;
+}
+
+std::vector<BuildPrimitive> make_build_primitives(const TriangleMesh& mesh, bool parallel) {
+  const std::size_t count = mesh.indices.size();
+  if (!parallel || count <= kParallelPassThreshold) return make_build_primitives(mesh);
+  // Each chunk's valid triangles counted, then written from its offset:
+  // the serial order.
+  const std::size_t chunks = (count + kParallelChunk - 1) / kParallelChunk;
+  std::vector<std::size_t> first(chunks + 1, 0);
+  for_each_chunk(count, kParallelChunk, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+    std::size_t valid = 0;
+    for (std::size_t i = begin; i < end; ++i) valid += mesh.classify(i) == TriangleFlag::valid;
+    first[chunk + 1] = valid;
+  });
+  for (std::size_t c = 0; c < chunks; ++c) first[c + 1] += first[c];
+  std::vector<BuildPrimitive> primitives(first[chunks]);
+  for_each_chunk(count, kParallelChunk, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+    std::size_t at = first[chunk];
+    for (std::size_t i = begin; i < end; ++i)
+      if (mesh.classify(i) == TriangleFlag::valid) primitives[at++] = primitive_of(mesh, i);
+  });
   return primitives;
 }
 

@@ -132,10 +132,12 @@ void set_bounds(std::vector<Bvh2Node>& nodes, std::span<const BuildPrimitive> pr
 }  // namespace
 
 Bvh2 MortonBuilder::build(const TriangleMesh& mesh) const {
-  std::vector<BuildPrimitive> primitives = make_build_primitives(mesh);
-  std::vector<std::uint64_t> codes(primitives.size());
+  std::vector<BuildPrimitive> primitives;
+  std::vector<std::uint64_t> codes;
   const bool parallel = options_.threads != 1;
   run_build_arena(options_.threads, [&] {
+    primitives = make_build_primitives(mesh, parallel);
+    codes.resize(primitives.size());
     // Codes on a 2^21 grid over the centroids' box.
     const Aabb centroids = bounds_of(primitives, parallel).centroids;
     Vec3f scale;

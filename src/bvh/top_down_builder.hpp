@@ -112,6 +112,11 @@ T chunked_reduce(std::size_t count, std::size_t chunk_size, const T& identity, A
 inline constexpr std::size_t kParallelPassThreshold = std::size_t{1} << 16;
 inline constexpr std::size_t kParallelChunk = std::size_t{1} << 14;
 
+// make_build_primitives over the arena's threads where `parallel` and the
+// mesh is large (call it inside run_build_arena): the same primitives in
+// the same order.
+std::vector<BuildPrimitive> make_build_primitives(const TriangleMesh& mesh, bool parallel);
+
 // ---------------------------------------------------------------------------
 // Node bounds and splits.
 
@@ -359,7 +364,8 @@ std::vector<Bvh2Node> build_top_down(std::span<BuildPrimitive> primitives, unsig
 // Builds the tree over the mesh's valid triangles.
 template <class SplitPolicy>
 Bvh2 build_top_down(const TriangleMesh& mesh, unsigned max_depth, unsigned threads, const SplitPolicy& policy) {
-  std::vector<BuildPrimitive> primitives = make_build_primitives(mesh);
+  std::vector<BuildPrimitive> primitives;
+  run_build_arena(threads, [&] { primitives = make_build_primitives(mesh, threads != 1); });
   Bvh2 bvh;
   bvh.nodes = build_top_down(std::span<BuildPrimitive>(primitives), max_depth, threads, policy,
                              [&](bool parallel) { store_leaf_order(mesh, primitives, parallel, bvh); });

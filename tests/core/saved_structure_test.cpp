@@ -118,16 +118,25 @@ TEST(SavedStructure, LoadedTreesRefit) {
 }
 
 // The file depends on the tree only: the same build on one thread and on
-// two (the same tree) saves to the same bytes, node padding included.
+// two (the same tree) saves to the same bytes, node padding included. The
+// mesh is large enough for the parallel passes (primitive set-up, bounds)
+// and has invalid triangles among the valid ones.
 TEST(SavedStructure, TheSameTreeSavesToTheSameBytes) {
-  const TriangleMesh mesh = gen::clustered_triangles(3000, 8);
+  TriangleMesh mesh = gen::clustered_triangles(90000, 8);
+  for (std::size_t i = 5; i < mesh.indices.size(); i += 7) mesh.indices[i][2] = mesh.indices[i][0];  // degenerate
+  for (std::size_t i = 3; i < mesh.indices.size(); i += 1001) mesh.indices[i][1] = 0xFFFFFFF0u;  // out of range
   for (const char* accel : {"bvh4", "bvh8"}) {
-    BuildOptions options;
-    options.accel = accel;
-    options.threads = 1;
-    const std::vector<std::byte> one = save_structure(*make_accelerator(mesh, options));
-    options.threads = 2;
-    EXPECT_EQ(save_structure(*make_accelerator(mesh, options)), one) << accel;
+    for (const char* builder : {"sah", "morton"}) {
+      BuildOptions options;
+      options.accel = accel;
+      options.wide_builder = builder;
+      options.threads = 1;
+      const auto serial = make_accelerator(mesh, options);
+      EXPECT_EQ(serial->stats().valid_triangles, mesh.validate().valid) << accel << " " << builder;
+      const std::vector<std::byte> one = save_structure(*serial);
+      options.threads = 2;
+      EXPECT_EQ(save_structure(*make_accelerator(mesh, options)), one) << accel << " " << builder;
+    }
   }
 }
 
