@@ -1,10 +1,10 @@
 // A linear BVH (Lauterbach et al. 2009, "Fast BVH Construction on GPUs";
 // Karras 2012): the triangles sorted along a Morton curve of their
-// centroids, then every node split where its range's codes first differ.
-// Much faster to build than binned SAH (one sort and a bounds pass per
-// level, no binning), with a worse tree: the fast builder for structures
-// rebuilt every frame. The wide BVHs take it with BuildOptions::wide_builder
-// = "morton".
+// centroids, then every node split where its range's codes first differ,
+// and the boxes gathered bottom up. Much faster to build than binned SAH (a
+// radix sort, binary searches and one pass over the boxes, no binning), with
+// a somewhat worse tree: the fast builder for structures rebuilt every
+// frame. The wide BVHs take it with BuildOptions::wide_builder = "morton".
 #pragma once
 
 #include "rtaccel/accelerator.hpp"
