@@ -21,6 +21,7 @@ Json stats_json(const AccelStats& stats) {
   json["node_bytes"] = stats.node_bytes;
   json["index_bytes"] = stats.index_bytes;
   json["triangle_bytes"] = stats.triangle_bytes;
+  json["mesh_copy_bytes"] = stats.mesh_copy_bytes;
   json["total_bytes"] = stats.total_bytes();
   json["bytes_per_triangle"] = stats.bytes_per_triangle();
   json["sah_cost"] = stats.sah_cost;

@@ -41,6 +41,11 @@ Table structure_table(const Json& scene) {
     const bool external = entry["implementation"] != "rtaccel";
     const bool has_nodes = !external && number_or_zero(stats["nodes"]) > 0;
     const bool grid = stats.contains("cells_per_axis");
+    // The structure beyond the mesh: a compact structure's own copy of the
+    // mesh (make_accelerator copies it) is the caller's arrays again.
+    const double structure_bytes =
+        external ? 0.0 : stats.value("total_bytes", 0.0) - stats.value("mesh_copy_bytes", 0.0);
+    const double valid = external ? 0.0 : stats.value("valid_triangles", 0.0);
     table.rows.push_back({
         display_name(entry),
         significant(number_or_zero(entry["build_ms"])),
@@ -48,8 +53,8 @@ Table structure_table(const Json& scene) {
         has_nodes ? with_commas(stats["nodes"].get<std::uint64_t>()) : "-",
         has_nodes ? with_commas(stats["leaves"].get<std::uint64_t>()) : "-",
         has_nodes && !grid ? std::to_string(stats["max_depth"].get<unsigned>()) : "-",
-        external ? "-" : significant(number_or_zero(stats["total_bytes"]) / 1e6),
-        external ? "-" : significant(number_or_zero(stats["bytes_per_triangle"])),
+        external ? "-" : significant(structure_bytes / 1e6),
+        external || valid == 0 ? "-" : significant(structure_bytes / valid),
         !external && number_or_zero(stats["sah_cost"]) > 0 ? significant(number_or_zero(stats["sah_cost"])) : "-",
     });
   }

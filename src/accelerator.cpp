@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <functional>
+#include <memory>
 #include <sstream>
 
 #include "bvh/bvh2_accelerator.hpp"
@@ -46,6 +47,13 @@ const std::vector<Registration>& registry() {
       {"bvh-sbvh", bvh2_factory<bvh::SpatialSplitBuilder, false>("bvh-sbvh")},
       {"bvh4", bvh::make_wide_accelerator<4>},
       {"bvh8", bvh::make_wide_accelerator<8>},
+      {"bvh8-compact",
+       [](const TriangleMesh& mesh, const BuildOptions& options) {
+         const std::size_t copy_bytes = mesh.positions.size() * sizeof(Vec3f) +
+                                        mesh.indices.size() * sizeof(std::array<std::uint32_t, 3>);
+         return bvh::make_compact_wide_accelerator<8>(std::make_shared<const TriangleMesh>(mesh), options,
+                                                      copy_bytes);
+       }},
       {"grid", grid::make_grid_accelerator},
   };
   return entries;
@@ -97,6 +105,16 @@ void Accelerator::intersect_filtered(std::span<const Ray>, std::span<Hit>, const
 }
 void Accelerator::occluded_filtered(std::span<const Ray>, std::span<std::uint8_t>, const HitFilter&) const {
   throw InvalidOptions(stats().accel + " does not support hit filters");
+}
+
+std::unique_ptr<Accelerator> make_compact_accelerator(std::shared_ptr<const TriangleMesh> mesh,
+                                                      const BuildOptions& options) {
+  validate(options);
+  if (options.accel == "bvh4" || options.accel == "bvh4-compact")
+    return bvh::make_compact_wide_accelerator<4>(std::move(mesh), options, 0);
+  if (options.accel == "bvh8" || options.accel == "bvh8-compact")
+    return bvh::make_compact_wide_accelerator<8>(std::move(mesh), options, 0);
+  throw InvalidOptions("a compact structure is bvh4, bvh8, bvh4-compact or bvh8-compact, got '" + options.accel + "'");
 }
 
 std::unique_ptr<Accelerator> make_accelerator(const TriangleMesh& mesh, const BuildOptions& options) {

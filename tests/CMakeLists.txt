@@ -18,6 +18,7 @@ add_executable(rtaccel_core_tests
   core/ordered_batch_test.cpp
   core/saved_structure_test.cpp
   core/morton_builder_test.cpp
+  core/compact_bvh_test.cpp
   core/scene_test.cpp
   core/refit_test.cpp
   core/hit_filter_test.cpp

@@ -75,7 +75,11 @@ struct AccelStats {
   std::size_t node_bytes = 0;
   std::size_t index_bytes = 0;     // maps from leaf order back to mesh triangle index
   std::size_t triangle_bytes = 0;  // precomputed triangle data for the intersection test
-  std::size_t total_bytes() const { return node_bytes + index_bytes + triangle_bytes; }
+  // Compact structures read the mesh's vertices: this is their own copy of
+  // its positions and indices (make_accelerator copies; 0 when they share
+  // the caller's mesh, see make_compact_accelerator).
+  std::size_t mesh_copy_bytes = 0;
+  std::size_t total_bytes() const { return node_bytes + index_bytes + triangle_bytes + mesh_copy_bytes; }
   double bytes_per_triangle() const {
     return valid_triangles == 0 ? 0.0 : double(total_bytes()) / double(valid_triangles);
   }
@@ -150,7 +154,18 @@ class InvalidOptions : public std::invalid_argument {
 std::vector<std::string> accelerator_names();
 
 // Builds the structure named by options.accel over the mesh's valid
-// triangles (see TriangleMesh::validate). The mesh may be destroyed after.
+// triangles (see TriangleMesh::validate). The mesh may be destroyed after
+// (bvh8-compact keeps a copy of it).
 std::unique_ptr<Accelerator> make_accelerator(const TriangleMesh& mesh, const BuildOptions& options);
+
+// A compact wide BVH over the caller's mesh, without a copy of it: leaves
+// hold triangle ids, and every leaf test reads the corners from the mesh
+// (about a third of bvh8's bytes; the speed it costs is in
+// docs/wide-bvh.md). The structure shares ownership of the mesh, which must
+// not change while it lives (there is no refit: build anew). options.accel
+// is bvh4, bvh8, bvh4-compact or bvh8-compact; the answers are those of
+// bvh4 / bvh8 to the bit. Compact structures cannot be saved.
+std::unique_ptr<Accelerator> make_compact_accelerator(std::shared_ptr<const TriangleMesh> mesh,
+                                                      const BuildOptions& options);
 
 }  // namespace rtaccel

@@ -1,6 +1,7 @@
 #include "wide_accelerator.hpp"
 
 #include <chrono>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -24,6 +25,9 @@ template <int Width>
 struct WideTracer {
   WideBvh<Width> bvh;
   WideKernels<Width> kernels;
+  // The compact layout's mesh (bvh.positions and bvh.indices point into
+  // it), kept alive as long as the tree; null for the vertex layout.
+  std::shared_ptr<const TriangleMesh> compact_mesh;
 
   // The batch API: the batch in traversal order (ordered_batch.hpp), the
   // ordering's cost included.
@@ -75,7 +79,9 @@ struct WideTracer {
                          const HitFilter& filter) const {
     kernels.occluded_filtered(bvh, test, rays, occluded, count, filter);
   }
-  bool can_refit() const { return true; }
+  // The compact layout's tree reads the mesh it shares, which a refit to
+  // another mesh would leave behind; rebuilt instead.
+  bool can_refit() const { return compact_mesh == nullptr; }
   template <class Visit>
   void for_each_triangle_id(Visit&& visit) const {
     bvh::for_each_triangle_id(bvh, visit);
@@ -84,15 +90,24 @@ struct WideTracer {
   double sah_cost(float traversal_cost, float triangle_cost) const {
     return wide_sah_cost(bvh, traversal_cost, triangle_cost);
   }
-  std::vector<std::byte> save(std::size_t mesh_triangles) const { return save_wide(bvh, mesh_triangles); }
+  std::vector<std::byte> save(std::size_t mesh_triangles) const {
+    if (compact_mesh != nullptr)
+      throw InvalidOptions("bvh" + std::to_string(Width) +
+                           "-compact cannot be saved: its leaves index the mesh, which the file would not hold");
+    return save_wide(bvh, mesh_triangles);
+  }
 };
 
 // The accelerator over a built or loaded tree, with its statistics.
+// mesh: the compact layout's (shared or copied) mesh; mesh_copy_bytes: what
+// the structure's own copy of it takes (0 when it shares the caller's).
 template <int Width>
 std::unique_ptr<Accelerator> wide_accelerator(WideBvh<Width> bvh, std::size_t mesh_triangles, WideIsa isa,
-                                              const BuildOptions& options, double build_ms) {
+                                              const BuildOptions& options, double build_ms,
+                                              std::shared_ptr<const TriangleMesh> mesh = nullptr,
+                                              std::size_t mesh_copy_bytes = 0) {
   AccelStats stats;
-  stats.accel = "bvh" + std::to_string(Width);
+  stats.accel = "bvh" + std::to_string(Width) + (mesh != nullptr ? "-compact" : "");
   stats.triangles = mesh_triangles;
   stats.valid_triangles = bvh.triangle_references;
   std::size_t leaves = 0, leaf_triangles = 0, max_leaf = 0;
@@ -114,8 +129,17 @@ std::unique_ptr<Accelerator> wide_accelerator(WideBvh<Width> bvh, std::size_t me
   stats.bytes_per_node = sizeof(WideNode<Width>);
   stats.node_bytes = bvh.node_blocks.size() * sizeof(WideNode<Width>);
   // A pack's ids map leaf order back to mesh triangles; the rest is vertices.
-  stats.index_bytes = bvh.pack_count * sizeof(TrianglePack::id);
-  stats.triangle_bytes = bvh.pack_count * (sizeof(TrianglePack) - sizeof(TrianglePack::id));
+  if (bvh.leaves == WideLeaves::index_packs) {
+    // Every block past the nodes: the packs, and the free half a node's
+    // last leaf may leave.
+    stats.index_bytes = (bvh.blocks.size() - bvh.node_blocks.size() * WideBvh<Width>::kNodeBlocks) *
+                        sizeof(typename WideBvh<Width>::Block);
+    stats.triangle_bytes = 0;
+    stats.mesh_copy_bytes = mesh_copy_bytes;
+  } else {
+    stats.index_bytes = bvh.pack_count * sizeof(TrianglePack::id);
+    stats.triangle_bytes = bvh.pack_count * (sizeof(TrianglePack) - sizeof(TrianglePack::id));
+  }
   stats.sah_cost = wide_sah_cost(bvh, options.sah_traversal_cost, options.sah_triangle_cost);
   stats.sah_traversal_cost = options.sah_traversal_cost;
   stats.sah_triangle_cost = options.sah_triangle_cost;
@@ -123,7 +147,23 @@ std::unique_ptr<Accelerator> wide_accelerator(WideBvh<Width> bvh, std::size_t me
   stats.triangle_test = to_string(options.triangle_test);
   stats.simd = to_string(isa);
   return std::make_unique<detail::StructureAccelerator<WideTracer<Width>>>(
-      WideTracer<Width>{std::move(bvh), wide_kernels<Width>(isa)}, options, std::move(stats));
+      WideTracer<Width>{std::move(bvh), wide_kernels<Width>(isa), std::move(mesh)}, options, std::move(stats));
+}
+
+template <int Width>
+WideBvh<Width> build_wide(const TriangleMesh& mesh, const BuildOptions& options, WideLeaves leaves) {
+  if (options.wide_builder != "sah" && options.wide_builder != "morton")
+    throw InvalidOptions("wide_builder must be sah or morton, got '" + options.wide_builder + "'");
+  // Morton leaves of up to two packs: against leaves of one, measured on
+  // armadillo, bunny00, refined_elephant and the 1M soups, the build took
+  // 0.6x as long, the tree 0.75x the bytes, and traced 1.0–1.1x as fast.
+  return collapse_to_wide<Width>(options.wide_builder == "morton" ? MortonBuilder(options, 2 * kPackWidth).build(mesh)
+                                                                  : BinnedSahBuilder(options, kPackWidth).build(mesh),
+                                 leaves);
+}
+
+double elapsed_ms(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace
@@ -132,16 +172,22 @@ template <int Width>
 std::unique_ptr<Accelerator> make_wide_accelerator(const TriangleMesh& mesh, const BuildOptions& options) {
   const WideIsa isa = resolve_wide_isa(options.wide_isa);
   const auto start = std::chrono::steady_clock::now();
-  if (options.wide_builder != "sah" && options.wide_builder != "morton")
-    throw InvalidOptions("wide_builder must be sah or morton, got '" + options.wide_builder + "'");
-  // Morton leaves of up to two packs: against leaves of one, measured on
-  // armadillo, bunny00, refined_elephant and the 1M soups, the build took
-  // 0.6x as long, the tree 0.75x the bytes, and traced 1.0–1.1x as fast.
-  WideBvh<Width> bvh = collapse_to_wide<Width>(options.wide_builder == "morton"
-                                                   ? MortonBuilder(options, 2 * kPackWidth).build(mesh)
-                                                   : BinnedSahBuilder(options, kPackWidth).build(mesh));
-  const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  return wide_accelerator<Width>(std::move(bvh), mesh.triangle_count(), isa, options, build_ms);
+  WideBvh<Width> bvh = build_wide<Width>(mesh, options, WideLeaves::vertex_packs);
+  return wide_accelerator<Width>(std::move(bvh), mesh.triangle_count(), isa, options, elapsed_ms(start));
+}
+
+template <int Width>
+std::unique_ptr<Accelerator> make_compact_wide_accelerator(std::shared_ptr<const TriangleMesh> mesh,
+                                                           const BuildOptions& options, std::size_t mesh_copy_bytes) {
+  if (mesh == nullptr) throw InvalidOptions("a compact structure needs a mesh, got a null pointer");
+  const WideIsa isa = resolve_wide_isa(options.wide_isa);
+  const auto start = std::chrono::steady_clock::now();
+  WideBvh<Width> bvh = build_wide<Width>(*mesh, options, WideLeaves::index_packs);
+  bvh.positions = mesh->positions.data();
+  bvh.indices = mesh->indices.data();
+  const std::size_t triangles = mesh->triangle_count();  // before the move below
+  return wide_accelerator<Width>(std::move(bvh), triangles, isa, options, elapsed_ms(start), std::move(mesh),
+                                 mesh_copy_bytes);
 }
 
 template <int Width>
@@ -154,6 +200,10 @@ std::unique_ptr<Accelerator> load_wide_accelerator(std::span<const std::byte> by
 
 template std::unique_ptr<Accelerator> make_wide_accelerator<4>(const TriangleMesh&, const BuildOptions&);
 template std::unique_ptr<Accelerator> make_wide_accelerator<8>(const TriangleMesh&, const BuildOptions&);
+template std::unique_ptr<Accelerator> make_compact_wide_accelerator<4>(std::shared_ptr<const TriangleMesh>,
+                                                                       const BuildOptions&, std::size_t);
+template std::unique_ptr<Accelerator> make_compact_wide_accelerator<8>(std::shared_ptr<const TriangleMesh>,
+                                                                       const BuildOptions&, std::size_t);
 template std::unique_ptr<Accelerator> load_wide_accelerator<4>(std::span<const std::byte>, const BuildOptions&);
 template std::unique_ptr<Accelerator> load_wide_accelerator<8>(std::span<const std::byte>, const BuildOptions&);
 

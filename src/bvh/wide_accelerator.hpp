@@ -12,6 +12,13 @@ namespace rtaccel::bvh {
 // kernel BuildOptions::wide_isa selects.
 template <int Width>
 std::unique_ptr<Accelerator> make_wide_accelerator(const TriangleMesh& mesh, const BuildOptions& options);
+// bvh4-compact / bvh8-compact: the same tree with leaves of triangle ids
+// that read the mesh's corners at every test (WideLeaves::index_packs). The
+// structure keeps `mesh` alive; mesh_copy_bytes is what it took to copy it
+// (0 when it is the caller's own), for AccelStats.
+template <int Width>
+std::unique_ptr<Accelerator> make_compact_wide_accelerator(std::shared_ptr<const TriangleMesh> mesh,
+                                                           const BuildOptions& options, std::size_t mesh_copy_bytes);
 // bvh4 / bvh8 from a .rtaccel file's bytes (wide_serialize.hpp); throws
 // InvalidStructure.
 template <int Width>

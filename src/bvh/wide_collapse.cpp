@@ -23,7 +23,11 @@ class WideCollapser {
     // Measured: about one pack (5 blocks) per three triangles and one node
     // (up to 7 blocks) per three packs, so 2.5 blocks per triangle leaves
     // room without a reallocation (a copy of the whole tree) at the end.
-    wide_.blocks.reserve(binary_.triangles.size() * 5 / 2 + WideBvh<Width>::kNodeBlocks);
+    // With index packs (a tenth of a vertex pack's bytes) the nodes are
+    // most of the tree: about 0.7 blocks per triangle.
+    const std::size_t triangles = binary_.triangles.size();
+    wide_.blocks.reserve((wide_.leaves == WideLeaves::index_packs ? triangles * 3 / 4 : triangles * 5 / 2) +
+                         WideBvh<Width>::kNodeBlocks);
     // The root becomes the wide root's only child when it is a leaf, so
     // the kernel always starts at a node.
     if (binary_.nodes[0].is_leaf()) {
@@ -94,6 +98,7 @@ class WideCollapser {
       }
       empty.child[slot] = 0;
     }
+    half_block_free_ = false;
     wide_.blocks.resize(first + WideBvh<Width>::kNodeBlocks);
     std::memcpy(wide_.blocks.data() + first, &empty, sizeof empty);
     const auto index = static_cast<std::uint32_t>(first);
@@ -150,6 +155,7 @@ class WideCollapser {
     const std::uint32_t packs = (count + kPackWidth - 1) / kPackWidth;
     if (packs <= ChildRef::kMaxPacksPerLeaf) {
       wide_.max_depth = std::max(wide_.max_depth, depth);
+      if (wide_.leaves == WideLeaves::index_packs) return make_index_leaf(first, count, packs);
       const auto first_pack = static_cast<std::uint32_t>(wide_.blocks.size());
       if (wide_.blocks.size() > ChildRef::kMaxFirstPack)
         throw std::length_error("wide BVH: leaves beyond the first 2^27 blocks (4 GB)");
@@ -195,8 +201,34 @@ class WideCollapser {
     return index;
   }
 
+  // A leaf of index packs, from the free half of the last block if the
+  // previous leaf left one (ChildRef's first pack counts halves here).
+  std::uint32_t make_index_leaf(std::uint32_t first, std::uint32_t count, std::uint32_t packs) {
+    const std::size_t first_half = wide_.blocks.size() * 2 - (half_block_free_ ? 1 : 0);
+    if (first_half > ChildRef::kMaxFirstPack)
+      throw std::length_error("wide BVH: compact leaves beyond the first 2^27 index packs (2 GB)");
+    const std::size_t end_half = first_half + packs;
+    wide_.blocks.resize((end_half + 1) / 2);
+    half_block_free_ = end_half % 2 != 0;
+    auto* halves = std::launder(reinterpret_cast<IndexPack*>(wide_.blocks.data()));
+    // The whole of a new block's second half: no triangle, until a leaf takes it.
+    if (half_block_free_) new (halves + end_half) IndexPack{{kInvalidPrim, kInvalidPrim, kInvalidPrim, kInvalidPrim}};
+    for (std::uint32_t p = 0; p < packs; ++p) {
+      IndexPack pack;
+      for (int lane = 0; lane < kPackWidth; ++lane) {
+        const std::uint32_t i = first + p * kPackWidth + static_cast<std::uint32_t>(lane);
+        pack.id[lane] = i < first + count ? binary_.triangle_ids[i] : kInvalidPrim;
+        wide_.triangle_references += i < first + count;
+      }
+      new (halves + first_half + p) IndexPack(pack);
+    }
+    wide_.pack_count += packs;
+    return ChildRef::leaf(static_cast<std::uint32_t>(first_half), packs);
+  }
+
   const Bvh2& binary_;
   WideBvh<Width>& wide_;
+  bool half_block_free_ = false;  // index packs: the last block's second half holds no pack yet
   std::vector<std::uint32_t> subtree_triangles_, subtree_first_;
 };
 
@@ -219,8 +251,9 @@ double sah_cost_of(const WideBvh<Width>& bvh, std::uint32_t ref, const Aabb& bou
 }  // namespace
 
 template <int Width>
-WideBvh<Width> collapse_to_wide(const Bvh2& binary) {
+WideBvh<Width> collapse_to_wide(const Bvh2& binary, WideLeaves leaves) {
   WideBvh<Width> wide;
+  wide.leaves = leaves;
   WideCollapser<Width>(binary, wide).run();
   return wide;
 }
@@ -241,8 +274,8 @@ double wide_sah_cost(const WideBvh<Width>& bvh, float traversal_cost, float tria
   return sah_cost_of(bvh, 0, root, traversal_cost, triangle_cost) / root_area;
 }
 
-template WideBvh<4> collapse_to_wide<4>(const Bvh2&);
-template WideBvh<8> collapse_to_wide<8>(const Bvh2&);
+template WideBvh<4> collapse_to_wide<4>(const Bvh2&, WideLeaves);
+template WideBvh<8> collapse_to_wide<8>(const Bvh2&, WideLeaves);
 template double wide_sah_cost<4>(const WideBvh<4>&, float, float);
 template double wide_sah_cost<8>(const WideBvh<8>&, float, float);
 

@@ -88,8 +88,8 @@ template <int Width>
                                                      unsigned mask) {
   for (; mask != 0; mask &= mask - 1) {
     const std::uint32_t ref = node.child[__builtin_ctz(mask)];
-    const std::uint32_t block = ChildRef::is_leaf(ref) ? ChildRef::first_pack(ref) : ref;
-    const char* line = reinterpret_cast<const char*>(bvh.blocks.data() + block);
+    const char* line = static_cast<const char*>(ChildRef::is_leaf(ref) ? bvh.leaf_data(ChildRef::first_pack(ref))
+                                                                       : bvh.blocks.data() + ref);
     __builtin_prefetch(line);
     __builtin_prefetch(line + 64);
     __builtin_prefetch(line + 128);
@@ -189,9 +189,11 @@ Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters
     } else {
       const std::uint32_t first_pack = ChildRef::first_pack(ref), packs = ChildRef::pack_count(ref);
       bool found = false;
+      TrianglePack gathered;
       for (std::uint32_t p = 0; p < packs; ++p) {
         counters.test_triangles(kPackWidth);
-        found |= leaf_tester.closest(bvh.pack(first_pack, p), ray.tmin, tmax, hit, filter, traced.t_scale);
+        found |= leaf_tester.closest(leaf_pack(bvh, first_pack, p, gathered), ray.tmin, tmax, hit, filter,
+                                     traced.t_scale);
       }
       if (found) cull_tmax = widen_upper(tmax);
     }
@@ -246,8 +248,10 @@ bool walk_any(const WideBvh<Width>& bvh, const Ray& input, const Filter& filter 
       }
     } else {
       const std::uint32_t first_pack = ChildRef::first_pack(ref), packs = ChildRef::pack_count(ref);
+      TrianglePack gathered;
       for (std::uint32_t p = 0; p < packs; ++p)
-        if (leaf_tester.any(bvh.pack(first_pack, p), ray.tmin, ray.tmax, filter, traced.t_scale)) return true;
+        if (leaf_tester.any(leaf_pack(bvh, first_pack, p, gathered), ray.tmin, ray.tmax, filter, traced.t_scale))
+          return true;
     }
     if (stack_size == 0) return false;
     ref = stack[--stack_size];

@@ -78,6 +78,40 @@ struct PackHits {
   return result;
 }
 
+// An index pack's triangles with their corners read from the mesh, as the
+// vertex layout stores them (unused lanes zero), so that one leaf test serves
+// both layouts. Out of line: it is the compact layout's cost, and keeps
+// the walks' code as small as the vertex layout's.
+[[gnu::noinline]] inline void gather_pack(const IndexPack& ids, const Vec3f* positions,
+                                          const std::array<std::uint32_t, 3>* indices, TrianglePack& pack) {
+  for (int lane = 0; lane < kPackWidth; ++lane) {
+    const std::uint32_t id = ids.id[lane];
+    pack.id[lane] = id;
+    if (id == kInvalidPrim) {
+      for (int axis = 0; axis < 3; ++axis) pack.v0[axis][lane] = pack.v1[axis][lane] = pack.v2[axis][lane] = 0.0f;
+      continue;
+    }
+    const std::array<std::uint32_t, 3>& corners = indices[id];
+    const Vec3f &a = positions[corners[0]], &b = positions[corners[1]], &c = positions[corners[2]];
+    for (int axis = 0; axis < 3; ++axis) {
+      pack.v0[axis][lane] = a[axis];
+      pack.v1[axis][lane] = b[axis];
+      pack.v2[axis][lane] = c[axis];
+    }
+  }
+}
+
+// The p-th pack of the leaf at block `first` as the leaf test reads it: in
+// place, or gathered into `gathered` from the mesh.
+template <int Width>
+[[gnu::always_inline]] inline const TrianglePack& leaf_pack(const WideBvh<Width>& bvh, std::uint32_t first,
+                                                            std::uint32_t p, TrianglePack& gathered) {
+  if (bvh.leaves == WideLeaves::vertex_packs) [[likely]]
+    return bvh.pack(first, p);
+  gather_pack(bvh.index_pack(first, p), bvh.positions, bvh.indices, gathered);
+  return gathered;
+}
+
 // The leaf tests, one per triangle test. Moller-Trumbore (not the default)
 // runs the scalar test per lane; watertight runs the SIMD one above.
 template <class Test>

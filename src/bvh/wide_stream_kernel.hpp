@@ -126,20 +126,31 @@ float stream_closest(const WideBvh<Width>& bvh, const Ray* rays, const std::uint
         if (entered == 0) break;
         for (int c = 0; c < entered; ++c) {
           const std::uint32_t ref = children[c].ref;
-          __builtin_prefetch(bvh.blocks.data() + (ChildRef::is_leaf(ref) ? ChildRef::first_pack(ref) : ref));
+          __builtin_prefetch(ChildRef::is_leaf(ref) ? bvh.leaf_data(ChildRef::first_pack(ref))
+                                                    : static_cast<const void*>(bvh.blocks.data() + ref));
         }
         for (int c = 0; c < entered - 1; ++c) stack[stack_size++] = children[c];
         current = children[entered - 1];
         continue;
       }
+      // Pack by pack, each tested against every ray of the stream (a
+      // closest hit does not depend on the order of its candidates).
       const std::uint32_t first_pack = ChildRef::first_pack(current.ref), packs = ChildRef::pack_count(current.ref);
-      for (StreamMask bits = current.rays; bits != 0; bits &= bits - 1) {
+      StreamMask found = 0;
+      TrianglePack gathered;
+      for (std::uint32_t p = 0; p < packs; ++p) {
+        const TrianglePack& pack = leaf_pack(bvh, first_pack, p, gathered);
+        for (StreamMask bits = current.rays; bits != 0; bits &= bits - 1) {
+          const int r = __builtin_ctz(bits);
+          StreamRay<Width, Test>& ray = stream[r];
+          if (ray.leaf_tester.closest(pack, ray.traced.ray.tmin, ray.tmax, ray.hit, AcceptEveryHit{},
+                                      ray.traced.t_scale))
+            found |= StreamMask(1) << r;
+        }
+      }
+      for (StreamMask bits = found; bits != 0; bits &= bits - 1) {
         StreamRay<Width, Test>& ray = stream[__builtin_ctz(bits)];
-        bool found = false;
-        for (std::uint32_t p = 0; p < packs; ++p)
-          found |= ray.leaf_tester.closest(bvh.pack(first_pack, p), ray.traced.ray.tmin, ray.tmax, ray.hit,
-                                           AcceptEveryHit{}, ray.traced.t_scale);
-        if (found) ray.cull_tmax = widen_upper(ray.tmax);
+        ray.cull_tmax = widen_upper(ray.tmax);
       }
       break;
     }

@@ -151,14 +151,15 @@ int info_json(const std::string& file, std::uint64_t triangles) {
   const nlohmann::json& s = j["stats"];
   for (const char* key : {"accel", "triangles", "valid_triangles", "nodes", "leaves", "max_depth",
                           "mean_leaf_triangles", "max_leaf_triangles", "node_bytes", "index_bytes",
-                          "triangle_bytes", "total_bytes", "bytes_per_node", "bytes_per_triangle",
+                          "triangle_bytes", "mesh_copy_bytes", "total_bytes", "bytes_per_node", "bytes_per_triangle",
                           "sah_cost", "sah_traversal_cost", "sah_triangle_cost", "build_ms"}) {
     if (!s.contains(key)) return fail(std::string("stats has no key ") + key);
   }
   if (s["triangles"] != triangles) return fail("stats.triangles");
   if (s["total_bytes"].get<std::uint64_t>() != s["node_bytes"].get<std::uint64_t>() +
                                                    s["index_bytes"].get<std::uint64_t>() +
-                                                   s["triangle_bytes"].get<std::uint64_t>()) {
+                                                   s["triangle_bytes"].get<std::uint64_t>() +
+                                                   s["mesh_copy_bytes"].get<std::uint64_t>()) {
     return fail("total_bytes is not the sum of its parts");
   }
   if (!(s["nodes"].get<std::uint64_t>() >= s["leaves"].get<std::uint64_t>())) return fail("nodes");

@@ -95,7 +95,9 @@ void expect_bounded(const AccelStats& stats, const BuildOptions& options, std::s
     // No leaf beyond the builder's leaf size (the depth limit is far away).
     const std::size_t leaf_limit = stats.accel == "bvh-median" ? options.max_leaf_size : options.sah_max_leaf_size;
     EXPECT_LE(stats.max_leaf_triangles, leaf_limit);
-    EXPECT_LE(stats.total_bytes(), triangle_data + 2 * valid * sizeof(bvh::Bvh2Node));
+    // Beyond a compact structure's copy of the mesh, which is the mesh's
+    // size (compact_bvh_test checks it), not the valid triangles'.
+    EXPECT_LE(stats.total_bytes() - stats.mesh_copy_bytes, triangle_data + 2 * valid * sizeof(bvh::Bvh2Node));
   } else {
     EXPECT_LE(stats.total_bytes(), triangle_data);
   }

@@ -57,9 +57,11 @@ void for_each_triangle_id(const WideBvh<Width>& bvh, Visit&& visit) {
     for (int slot = 0; slot < Width; ++slot) {
       const std::uint32_t ref = node.child[slot];
       if (!ChildRef::is_leaf(ref) || node.bounds[0][slot] > node.bounds[3][slot]) continue;
-      for (std::uint32_t p = 0; p < ChildRef::pack_count(ref); ++p)
-        for (const std::uint32_t id : bvh.pack(ChildRef::first_pack(ref), p).id)
-          if (id != kInvalidPrim) visit(id);
+      for (std::uint32_t p = 0; p < ChildRef::pack_count(ref); ++p) {
+        const std::uint32_t* ids = bvh.pack_ids(ChildRef::first_pack(ref), p);
+        for (int lane = 0; lane < kPackWidth; ++lane)
+          if (ids[lane] != kInvalidPrim) visit(ids[lane]);
+      }
     }
   }
 }

@@ -7,6 +7,7 @@
 // once by CPU detection (see WideIsa), so one binary runs on any x86-64.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <new>
@@ -40,6 +41,24 @@ struct alignas(32) TrianglePack {
   }
 };
 static_assert(sizeof(TrianglePack) == 160);
+
+// The compact layout's leaf pack: four triangle ids, two packs to a 32-byte
+// block. The kernel reads each triangle's corners from the mesh (its index
+// triples, then its positions) into a TrianglePack and runs the same test,
+// so the answers are the same to the bit; what it costs is those loads.
+// A leaf of index packs starts at any 16-byte half of a block: its
+// ChildRef's first pack counts halves, not blocks, so that the leaves of a
+// node follow each other without a gap (most leaves are one pack).
+struct IndexPack {
+  std::uint32_t id[kPackWidth];  // kInvalidPrim in an unused lane
+};
+static_assert(sizeof(IndexPack) == 16);
+
+// Where the leaves' triangles live. vertex_packs: copied into the tree, four
+// to a TrianglePack (the fast layout). index_packs: only their ids, four to
+// an IndexPack, the corners read from the mesh at every test (the compact
+// layout: about a third of the bytes, see docs/wide-bvh.md).
+enum class WideLeaves : std::uint8_t { vertex_packs, index_packs };
 
 // A reference to a child: the first block of a wide node, or of a leaf's
 // packs (see WideBvh::blocks). A leaf is
@@ -103,6 +122,11 @@ struct WideBvh {
 
   std::vector<Block> blocks;               // empty for an empty mesh
   std::vector<std::uint32_t> node_blocks;  // every node's first block, in order (for statistics)
+  WideLeaves leaves = WideLeaves::vertex_packs;
+  // index_packs: the mesh the ids index, not owned (the accelerator keeps it
+  // alive); null for vertex_packs.
+  const Vec3f* positions = nullptr;
+  const std::array<std::uint32_t, 3>* indices = nullptr;
   std::size_t pack_count = 0;
   std::size_t triangle_references = 0;  // used lanes over all packs
   unsigned max_depth = 0;               // of the wide tree; the root has depth 0
@@ -111,16 +135,32 @@ struct WideBvh {
   const WideNode<Width>& node(std::uint32_t ref) const {
     return *std::launder(reinterpret_cast<const WideNode<Width>*>(blocks.data() + ref));
   }
-  // The p-th pack of the leaf whose first block is `first`.
+  // The p-th pack of the leaf whose first block is `first` (vertex_packs).
   const TrianglePack& pack(std::uint32_t first, std::uint32_t p) const {
     return *std::launder(reinterpret_cast<const TrianglePack*>(blocks.data() + first + p * kPackBlocks));
+  }
+  // The p-th pack of the leaf whose first pack is `first` (index_packs:
+  // counted in IndexPacks, two to a block).
+  const IndexPack& index_pack(std::uint32_t first, std::uint32_t p) const {
+    return std::launder(reinterpret_cast<const IndexPack*>(blocks.data()))[first + p];
+  }
+  // Where the leaf whose first pack is `first` begins, in either layout.
+  const void* leaf_data(std::uint32_t first) const {
+    return leaves == WideLeaves::index_packs ? static_cast<const void*>(&index_pack(first, 0))
+                                             : static_cast<const void*>(blocks.data() + first);
+  }
+  // The triangle ids of the p-th pack of a leaf, in either layout.
+  const std::uint32_t* pack_ids(std::uint32_t first, std::uint32_t p) const {
+    return leaves == WideLeaves::index_packs ? index_pack(first, p).id : pack(first, p).id;
   }
 
   // Triangles (used lanes) of the leaf `ref`.
   std::size_t leaf_triangles(std::uint32_t ref) const {
     std::size_t triangles = 0;
-    for (std::uint32_t p = 0; p < ChildRef::pack_count(ref); ++p)
-      for (std::uint32_t id : pack(ChildRef::first_pack(ref), p).id) triangles += id != kInvalidPrim;
+    for (std::uint32_t p = 0; p < ChildRef::pack_count(ref); ++p) {
+      const std::uint32_t* ids = pack_ids(ChildRef::first_pack(ref), p);
+      for (int lane = 0; lane < kPackWidth; ++lane) triangles += ids[lane] != kInvalidPrim;
+    }
     return triangles;
   }
 
@@ -135,9 +175,10 @@ static_assert(sizeof(TrianglePack) % 32 == 0 && sizeof(WideNode<4>) % 32 == 0 &&
 // Collapses a binary BVH: each wide node takes its BVH2 node's children and
 // repeatedly replaces the inner child of largest surface area by its two
 // children until it has Width children (the pull-up of Wald et al. 2008).
-// Leaves become packs. The BVH2's padded boxes are kept as they are.
+// Leaves become packs of the given layout (index_packs: the caller sets
+// positions and indices). The BVH2's padded boxes are kept as they are.
 template <int Width>
-WideBvh<Width> collapse_to_wide(const Bvh2& binary);
+WideBvh<Width> collapse_to_wide(const Bvh2& binary, WideLeaves leaves = WideLeaves::vertex_packs);
 
 // SAH cost of the wide tree with the given constants, as measure_shape does
 // for a Bvh2: an inner node costs traversal_cost (one SIMD box test), a leaf

@@ -92,6 +92,7 @@ void print_table(const InfoArgs& args, const TriangleMesh& mesh, const MeshValid
   print_row("node bytes", std::to_string(s.node_bytes));
   print_row("index bytes", std::to_string(s.index_bytes));
   print_row("triangle bytes", std::to_string(s.triangle_bytes));
+  if (s.mesh_copy_bytes != 0) print_row("mesh copy bytes", std::to_string(s.mesh_copy_bytes));
   print_row("total bytes", std::to_string(s.total_bytes()));
   print_row("bytes per node", std::to_string(s.bytes_per_node));
   print_row("bytes per triangle", format_double(s.bytes_per_triangle()));
