@@ -110,11 +110,9 @@ void Accelerator::occluded_filtered(std::span<const Ray>, std::span<std::uint8_t
 std::unique_ptr<Accelerator> make_compact_accelerator(std::shared_ptr<const TriangleMesh> mesh,
                                                       const BuildOptions& options) {
   validate(options);
-  if (options.accel == "bvh4" || options.accel == "bvh4-compact")
-    return bvh::make_compact_wide_accelerator<4>(std::move(mesh), options, 0);
   if (options.accel == "bvh8" || options.accel == "bvh8-compact")
     return bvh::make_compact_wide_accelerator<8>(std::move(mesh), options, 0);
-  throw InvalidOptions("a compact structure is bvh4, bvh8, bvh4-compact or bvh8-compact, got '" + options.accel + "'");
+  throw InvalidOptions("a compact structure is bvh8 (or bvh8-compact), got '" + options.accel + "'");
 }
 
 std::unique_ptr<Accelerator> make_accelerator(const TriangleMesh& mesh, const BuildOptions& options) {

@@ -163,8 +163,8 @@ std::unique_ptr<Accelerator> make_accelerator(const TriangleMesh& mesh, const Bu
 // (about a third of bvh8's bytes; the speed it costs is in
 // docs/wide-bvh.md). The structure shares ownership of the mesh, which must
 // not change while it lives (there is no refit: build anew). options.accel
-// is bvh4, bvh8, bvh4-compact or bvh8-compact; the answers are those of
-// bvh4 / bvh8 to the bit. Compact structures cannot be saved.
+// is bvh8 (or bvh8-compact); the answers are bvh8's to the bit. Compact
+// structures cannot be saved.
 std::unique_ptr<Accelerator> make_compact_accelerator(std::shared_ptr<const TriangleMesh> mesh,
                                                       const BuildOptions& options);
 

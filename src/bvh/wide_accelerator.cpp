@@ -147,7 +147,7 @@ std::unique_ptr<Accelerator> wide_accelerator(WideBvh<Width> bvh, std::size_t me
   stats.triangle_test = to_string(options.triangle_test);
   stats.simd = to_string(isa);
   return std::make_unique<detail::StructureAccelerator<WideTracer<Width>>>(
-      WideTracer<Width>{std::move(bvh), wide_kernels<Width>(isa), std::move(mesh)}, options, std::move(stats));
+      WideTracer<Width>{std::move(bvh), wide_kernels<Width>(isa, bvh.leaves), std::move(mesh)}, options, std::move(stats));
 }
 
 template <int Width>
@@ -200,8 +200,6 @@ std::unique_ptr<Accelerator> load_wide_accelerator(std::span<const std::byte> by
 
 template std::unique_ptr<Accelerator> make_wide_accelerator<4>(const TriangleMesh&, const BuildOptions&);
 template std::unique_ptr<Accelerator> make_wide_accelerator<8>(const TriangleMesh&, const BuildOptions&);
-template std::unique_ptr<Accelerator> make_compact_wide_accelerator<4>(std::shared_ptr<const TriangleMesh>,
-                                                                       const BuildOptions&, std::size_t);
 template std::unique_ptr<Accelerator> make_compact_wide_accelerator<8>(std::shared_ptr<const TriangleMesh>,
                                                                        const BuildOptions&, std::size_t);
 template std::unique_ptr<Accelerator> load_wide_accelerator<4>(std::span<const std::byte>, const BuildOptions&);

@@ -12,7 +12,7 @@ namespace rtaccel::bvh {
 // kernel BuildOptions::wide_isa selects.
 template <int Width>
 std::unique_ptr<Accelerator> make_wide_accelerator(const TriangleMesh& mesh, const BuildOptions& options);
-// bvh4-compact / bvh8-compact: the same tree with leaves of triangle ids
+// bvh8-compact (Width 8 only): the same tree with leaves of triangle ids
 // that read the mesh's corners at every test (WideLeaves::index_packs). The
 // structure keeps `mesh` alive; mesh_copy_bytes is what it took to copy it
 // (0 when it is the caller's own), for AccelStats.

@@ -52,14 +52,14 @@ WideIsa resolve_wide_isa(const std::string& name) {
 template <int Width>
 Hit WideBvh<Width>::intersect(const Ray& ray, WideIsa isa, TriangleTest test) const {
   Hit hit;
-  wide_kernels<Width>(isa).intersect(*this, test, &ray, &hit, 1);
+  wide_kernels<Width>(isa, leaves).intersect(*this, test, &ray, &hit, 1);
   return hit;
 }
 
 template <int Width>
 bool WideBvh<Width>::occluded(const Ray& ray, WideIsa isa, TriangleTest test) const {
   std::uint8_t occluded = 0;
-  wide_kernels<Width>(isa).occluded(*this, test, &ray, &occluded, 1);
+  wide_kernels<Width>(isa, leaves).occluded(*this, test, &ray, &occluded, 1);
   return occluded != 0;
 }
 

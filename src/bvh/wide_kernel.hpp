@@ -83,13 +83,13 @@ template <int Width, bool kNonNegativeEntry, int kOctant>
 // knows them, so that the miss on the next node or pack overlaps the
 // ordering work instead of following it: on incoherent rays the walk waits
 // on these misses more than it computes.
-template <int Width>
+template <int Width, WideLeaves kLeaves>
 [[gnu::always_inline]] inline void prefetch_children(const WideBvh<Width>& bvh, const WideNode<Width>& node,
                                                      unsigned mask) {
   for (; mask != 0; mask &= mask - 1) {
     const std::uint32_t ref = node.child[__builtin_ctz(mask)];
-    const char* line = static_cast<const char*>(ChildRef::is_leaf(ref) ? bvh.leaf_data(ChildRef::first_pack(ref))
-                                                                       : bvh.blocks.data() + ref);
+    const char* line = ChildRef::is_leaf(ref) ? leaf_address<Width, kLeaves>(bvh, ChildRef::first_pack(ref))
+                                              : reinterpret_cast<const char*>(bvh.blocks.data() + ref);
     __builtin_prefetch(line);
     __builtin_prefetch(line + 64);
     __builtin_prefetch(line + 128);
@@ -132,7 +132,7 @@ template <int Width>
 
 // Closest hit: children visited nearest entry first; pending ones carry their
 // entry distance and are dropped when a closer hit has been found.
-template <int Width, class Test, bool kNonNegativeEntry, int kOctant, class Counters, class Filter = AcceptEveryHit>
+template <int Width, WideLeaves kLeaves, class Test, bool kNonNegativeEntry, int kOctant, class Counters, class Filter = AcceptEveryHit>
 Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters, const Filter& filter = {}) {
   using F = typename Lanes<Width>::F;
   const TraceableRay traced(input);
@@ -155,7 +155,7 @@ Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters
       F entry;
       const unsigned mask =
           intersect_children<Width, kNonNegativeEntry, kOctant>(node, box_ray, cull_tmin, splat<F>(cull_tmax), entry);
-      prefetch_children(bvh, node, mask);
+      prefetch_children<Width, kLeaves>(bvh, node, mask);
       if (mask != 0) {
         const int first = __builtin_ctz(mask);
         const unsigned rest = mask & (mask - 1);
@@ -192,7 +192,7 @@ Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters
       TrianglePack gathered;
       for (std::uint32_t p = 0; p < packs; ++p) {
         counters.test_triangles(kPackWidth);
-        found |= leaf_tester.closest(leaf_pack(bvh, first_pack, p, gathered), ray.tmin, tmax, hit, filter,
+        found |= leaf_tester.closest(leaf_pack<Width, kLeaves>(bvh, first_pack, p, gathered), ray.tmin, tmax, hit, filter,
                                      traced.t_scale);
       }
       if (found) cull_tmax = widen_upper(tmax);
@@ -214,7 +214,7 @@ Hit walk_closest(const WideBvh<Width>& bvh, const Ray& input, Counters& counters
 // Any hit: the first triangle found ends the walk, so children are taken in
 // slot order, unsorted (nearest-first measured the same on shadow rays, and
 // costs a sort per node).
-template <int Width, class Test, bool kNonNegativeEntry, int kOctant, class Filter = AcceptEveryHit>
+template <int Width, WideLeaves kLeaves, class Test, bool kNonNegativeEntry, int kOctant, class Filter = AcceptEveryHit>
 bool walk_any(const WideBvh<Width>& bvh, const Ray& input, const Filter& filter = {}) {
   using F = typename Lanes<Width>::F;
   const TraceableRay traced(input);
@@ -234,7 +234,7 @@ bool walk_any(const WideBvh<Width>& bvh, const Ray& input, const Filter& filter 
       F entry;
       const unsigned mask = intersect_children<Width, kNonNegativeEntry, kOctant>(node, box_ray, cull_tmin,
                                                                                      cull_tmax, entry);
-      prefetch_children(bvh, node, mask);
+      prefetch_children<Width, kLeaves>(bvh, node, mask);
       if (mask != 0) {
         if ((mask & (mask - 1)) == 0) {
           ref = node.child[__builtin_ctz(mask)];
@@ -250,7 +250,7 @@ bool walk_any(const WideBvh<Width>& bvh, const Ray& input, const Filter& filter 
       const std::uint32_t first_pack = ChildRef::first_pack(ref), packs = ChildRef::pack_count(ref);
       TrianglePack gathered;
       for (std::uint32_t p = 0; p < packs; ++p)
-        if (leaf_tester.any(leaf_pack(bvh, first_pack, p, gathered), ray.tmin, ray.tmax, filter, traced.t_scale))
+        if (leaf_tester.any(leaf_pack<Width, kLeaves>(bvh, first_pack, p, gathered), ray.tmin, ray.tmax, filter, traced.t_scale))
           return true;
     }
     if (stack_size == 0) return false;
@@ -265,66 +265,66 @@ bool walk_any(const WideBvh<Width>& bvh, const Ray& input, const Filter& filter 
 // rejects the ray.
 inline int ray_octant(const Ray& ray) { return direction_octant(ray.dir); }
 
-template <int Width, class Test, class Counters, class Filter = AcceptEveryHit>
+template <int Width, WideLeaves kLeaves, class Test, class Counters, class Filter = AcceptEveryHit>
 Hit trace_closest(const WideBvh<Width>& bvh, const Ray& ray, Counters& counters, const Filter& filter = {}) {
-  if (!(ray.tmin >= 0.0f)) return walk_closest<Width, Test, false, -1>(bvh, ray, counters, filter);
+  if (!(ray.tmin >= 0.0f)) return walk_closest<Width, kLeaves, Test, false, -1>(bvh, ray, counters, filter);
   switch (ray_octant(ray)) {
-    case 0: return walk_closest<Width, Test, true, 0>(bvh, ray, counters, filter);
-    case 1: return walk_closest<Width, Test, true, 1>(bvh, ray, counters, filter);
-    case 2: return walk_closest<Width, Test, true, 2>(bvh, ray, counters, filter);
-    case 3: return walk_closest<Width, Test, true, 3>(bvh, ray, counters, filter);
-    case 4: return walk_closest<Width, Test, true, 4>(bvh, ray, counters, filter);
-    case 5: return walk_closest<Width, Test, true, 5>(bvh, ray, counters, filter);
-    case 6: return walk_closest<Width, Test, true, 6>(bvh, ray, counters, filter);
-    default: return walk_closest<Width, Test, true, 7>(bvh, ray, counters, filter);
+    case 0: return walk_closest<Width, kLeaves, Test, true, 0>(bvh, ray, counters, filter);
+    case 1: return walk_closest<Width, kLeaves, Test, true, 1>(bvh, ray, counters, filter);
+    case 2: return walk_closest<Width, kLeaves, Test, true, 2>(bvh, ray, counters, filter);
+    case 3: return walk_closest<Width, kLeaves, Test, true, 3>(bvh, ray, counters, filter);
+    case 4: return walk_closest<Width, kLeaves, Test, true, 4>(bvh, ray, counters, filter);
+    case 5: return walk_closest<Width, kLeaves, Test, true, 5>(bvh, ray, counters, filter);
+    case 6: return walk_closest<Width, kLeaves, Test, true, 6>(bvh, ray, counters, filter);
+    default: return walk_closest<Width, kLeaves, Test, true, 7>(bvh, ray, counters, filter);
   }
 }
-template <int Width, class Test, class Filter = AcceptEveryHit>
+template <int Width, WideLeaves kLeaves, class Test, class Filter = AcceptEveryHit>
 bool trace_any(const WideBvh<Width>& bvh, const Ray& ray, const Filter& filter = {}) {
-  if (!(ray.tmin >= 0.0f)) return walk_any<Width, Test, false, -1>(bvh, ray, filter);
+  if (!(ray.tmin >= 0.0f)) return walk_any<Width, kLeaves, Test, false, -1>(bvh, ray, filter);
   switch (ray_octant(ray)) {
-    case 0: return walk_any<Width, Test, true, 0>(bvh, ray, filter);
-    case 1: return walk_any<Width, Test, true, 1>(bvh, ray, filter);
-    case 2: return walk_any<Width, Test, true, 2>(bvh, ray, filter);
-    case 3: return walk_any<Width, Test, true, 3>(bvh, ray, filter);
-    case 4: return walk_any<Width, Test, true, 4>(bvh, ray, filter);
-    case 5: return walk_any<Width, Test, true, 5>(bvh, ray, filter);
-    case 6: return walk_any<Width, Test, true, 6>(bvh, ray, filter);
-    default: return walk_any<Width, Test, true, 7>(bvh, ray, filter);
+    case 0: return walk_any<Width, kLeaves, Test, true, 0>(bvh, ray, filter);
+    case 1: return walk_any<Width, kLeaves, Test, true, 1>(bvh, ray, filter);
+    case 2: return walk_any<Width, kLeaves, Test, true, 2>(bvh, ray, filter);
+    case 3: return walk_any<Width, kLeaves, Test, true, 3>(bvh, ray, filter);
+    case 4: return walk_any<Width, kLeaves, Test, true, 4>(bvh, ray, filter);
+    case 5: return walk_any<Width, kLeaves, Test, true, 5>(bvh, ray, filter);
+    case 6: return walk_any<Width, kLeaves, Test, true, 6>(bvh, ray, filter);
+    default: return walk_any<Width, kLeaves, Test, true, 7>(bvh, ray, filter);
   }
 }
 
 // The batch entry points each instruction set exports (wide_kernels.hpp).
-template <int Width>
+template <int Width, WideLeaves kLeaves>
 void intersect_rays(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays, Hit* hits, std::size_t count) {
   NoTraversalCounters counters;
   if (test == TriangleTest::moller_trumbore) {
-    for (std::size_t i = 0; i < count; ++i) hits[i] = trace_closest<Width, MollerTrumboreTest>(bvh, rays[i], counters);
+    for (std::size_t i = 0; i < count; ++i) hits[i] = trace_closest<Width, kLeaves, MollerTrumboreTest>(bvh, rays[i], counters);
   } else {
-    for (std::size_t i = 0; i < count; ++i) hits[i] = trace_closest<Width, WatertightTest>(bvh, rays[i], counters);
+    for (std::size_t i = 0; i < count; ++i) hits[i] = trace_closest<Width, kLeaves, WatertightTest>(bvh, rays[i], counters);
   }
 }
 
-template <int Width>
+template <int Width, WideLeaves kLeaves>
 void intersect_rays_counting(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays, Hit* hits,
                              RayCost* costs, std::size_t count) {
   for (std::size_t i = 0; i < count; ++i) {
     TraversalCounters counters;
     hits[i] = test == TriangleTest::moller_trumbore
-                  ? trace_closest<Width, MollerTrumboreTest>(bvh, rays[i], counters)
-                  : trace_closest<Width, WatertightTest>(bvh, rays[i], counters);
+                  ? trace_closest<Width, kLeaves, MollerTrumboreTest>(bvh, rays[i], counters)
+                  : trace_closest<Width, kLeaves, WatertightTest>(bvh, rays[i], counters);
     costs[i] = {static_cast<std::uint32_t>(counters.nodes_visited),
                 static_cast<std::uint32_t>(counters.triangles_tested)};
   }
 }
 
-template <int Width>
+template <int Width, WideLeaves kLeaves>
 void occluded_rays(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays, std::uint8_t* occluded,
                    std::size_t count) {
   if (test == TriangleTest::moller_trumbore) {
-    for (std::size_t i = 0; i < count; ++i) occluded[i] = trace_any<Width, MollerTrumboreTest>(bvh, rays[i]);
+    for (std::size_t i = 0; i < count; ++i) occluded[i] = trace_any<Width, kLeaves, MollerTrumboreTest>(bvh, rays[i]);
   } else {
-    for (std::size_t i = 0; i < count; ++i) occluded[i] = trace_any<Width, WatertightTest>(bvh, rays[i]);
+    for (std::size_t i = 0; i < count; ++i) occluded[i] = trace_any<Width, kLeaves, WatertightTest>(bvh, rays[i]);
   }
 }
 
@@ -333,25 +333,25 @@ void occluded_rays(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays
 // Filtered queries (rtaccel/hit_filter.hpp): the watertight test (the
 // default) walks specialized by octant as the unfiltered queries do;
 // Moller-Trumbore takes the general walk, which keeps the kernels' code small.
-template <int Width>
+template <int Width, WideLeaves kLeaves>
 void intersect_rays_filtered(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays, Hit* hits,
                              std::size_t count, const HitFilter& filter) {
   NoTraversalCounters counters;
   for (std::size_t i = 0; i < count; ++i) {
     const FilterCandidates candidates(filter, rays[i]);
     hits[i] = test == TriangleTest::moller_trumbore
-                  ? walk_closest<Width, MollerTrumboreTest, false, -1>(bvh, rays[i], counters, candidates)
-                  : trace_closest<Width, WatertightTest>(bvh, rays[i], counters, candidates);
+                  ? walk_closest<Width, kLeaves, MollerTrumboreTest, false, -1>(bvh, rays[i], counters, candidates)
+                  : trace_closest<Width, kLeaves, WatertightTest>(bvh, rays[i], counters, candidates);
   }
 }
 
-template <int Width>
+template <int Width, WideLeaves kLeaves>
 void occluded_rays_filtered(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays, std::uint8_t* occluded,
                             std::size_t count, const HitFilter& filter) {
   for (std::size_t i = 0; i < count; ++i) {
     const FilterCandidates candidates(filter, rays[i]);
     occluded[i] = test == TriangleTest::moller_trumbore
-                      ? walk_any<Width, MollerTrumboreTest, false, -1>(bvh, rays[i], candidates)
-                      : trace_any<Width, WatertightTest>(bvh, rays[i], candidates);
+                      ? walk_any<Width, kLeaves, MollerTrumboreTest, false, -1>(bvh, rays[i], candidates)
+                      : trace_any<Width, kLeaves, WatertightTest>(bvh, rays[i], candidates);
   }
 }

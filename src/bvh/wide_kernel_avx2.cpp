@@ -35,12 +35,13 @@ bool compiled() { return true; }
 
 namespace rtaccel::bvh::wide_avx2 {
 bool compiled() { return false; }
-template <int Width>
+template <int Width, WideLeaves kLeaves>
 WideKernels<Width> kernels() {
-  return wide_portable::kernels<Width>();
+  return wide_portable::kernels<Width, kLeaves>();
 }
-template WideKernels<4> kernels<4>();
-template WideKernels<8> kernels<8>();
+template WideKernels<4> kernels<4, WideLeaves::vertex_packs>();
+template WideKernels<8> kernels<8, WideLeaves::vertex_packs>();
+template WideKernels<8> kernels<8, WideLeaves::index_packs>();
 }  // namespace rtaccel::bvh::wide_avx2
 
 #endif

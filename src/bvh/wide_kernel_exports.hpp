@@ -4,11 +4,13 @@
 #pragma once
 // (no includes: see wide_kernel.hpp)
 
-template <int Width>
+template <int Width, WideLeaves kLeaves>
 WideKernels<Width> kernels() {
-  return {&intersect_rays<Width>,          &intersect_rays_counting<Width>, &occluded_rays<Width>,
-          &intersect_rays_filtered<Width>, &occluded_rays_filtered<Width>,  &intersect_rays_ordered<Width>,
-          &occluded_rays_ordered<Width>};
+  return {&intersect_rays<Width, kLeaves>,          &intersect_rays_counting<Width, kLeaves>,
+          &occluded_rays<Width, kLeaves>,           &intersect_rays_filtered<Width, kLeaves>,
+          &occluded_rays_filtered<Width, kLeaves>,  &intersect_rays_ordered<Width, kLeaves>,
+          &occluded_rays_ordered<Width, kLeaves>};
 }
-template WideKernels<4> kernels<4>();
-template WideKernels<8> kernels<8>();
+template WideKernels<4> kernels<4, WideLeaves::vertex_packs>();
+template WideKernels<8> kernels<8, WideLeaves::vertex_packs>();
+template WideKernels<8> kernels<8, WideLeaves::index_packs>();

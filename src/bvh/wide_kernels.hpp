@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <stdexcept>
 
 #include "rtaccel/accelerator.hpp"
 #include "rtaccel/bvh/wide_bvh.hpp"
@@ -26,32 +27,46 @@ struct WideKernels {
                            std::uint8_t*);
 };
 
+// Each instruction set's table, for either leaf layout (index_packs: bvh8
+// only).
 namespace wide_portable {
-template <int Width>
+template <int Width, WideLeaves kLeaves>
 WideKernels<Width> kernels();
 }
 namespace wide_avx2 {
 // False where the build has no AVX2 kernel (not x86-64, or a compiler
 // without the target attribute).
 bool compiled();
-template <int Width>
+template <int Width, WideLeaves kLeaves>
 WideKernels<Width> kernels();
 }  // namespace wide_avx2
 
 namespace wide_avx512 {
 bool compiled();
-template <int Width>
+template <int Width, WideLeaves kLeaves>
 WideKernels<Width> kernels();
 }  // namespace wide_avx512
 
-template <int Width>
+template <int Width, WideLeaves kLeaves = WideLeaves::vertex_packs>
 WideKernels<Width> wide_kernels(WideIsa isa) {
+  static_assert(Width == 8 || kLeaves == WideLeaves::vertex_packs, "compact leaves: bvh8 only");
   switch (isa) {
-    case WideIsa::avx512: return wide_avx512::kernels<Width>();
-    case WideIsa::avx2: return wide_avx2::kernels<Width>();
+    case WideIsa::avx512: return wide_avx512::kernels<Width, kLeaves>();
+    case WideIsa::avx2: return wide_avx2::kernels<Width, kLeaves>();
     case WideIsa::portable: break;
   }
-  return wide_portable::kernels<Width>();
+  return wide_portable::kernels<Width, kLeaves>();
+}
+
+// The table for a tree's own layout.
+template <int Width>
+WideKernels<Width> wide_kernels(WideIsa isa, WideLeaves leaves) {
+  if constexpr (Width == 8) {
+    if (leaves == WideLeaves::index_packs) return wide_kernels<8, WideLeaves::index_packs>(isa);
+  } else if (leaves == WideLeaves::index_packs) {
+    throw std::logic_error("compact leaves: bvh8 only");
+  }
+  return wide_kernels<Width>(isa);
 }
 
 }  // namespace rtaccel::bvh

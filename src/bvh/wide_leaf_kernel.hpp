@@ -101,15 +101,30 @@ struct PackHits {
   }
 }
 
-// The p-th pack of the leaf at block `first` as the leaf test reads it: in
-// place, or gathered into `gathered` from the mesh.
-template <int Width>
+// The p-th pack of the leaf whose first pack is `first` as the leaf test
+// reads it: in place, or gathered into `gathered` from the mesh. The layout
+// is a template parameter of the walks, so the vertex layout's code is what
+// it would be without the compact one.
+template <int Width, WideLeaves kLeaves>
 [[gnu::always_inline]] inline const TrianglePack& leaf_pack(const WideBvh<Width>& bvh, std::uint32_t first,
                                                             std::uint32_t p, TrianglePack& gathered) {
-  if (bvh.leaves == WideLeaves::vertex_packs) [[likely]]
+  if constexpr (kLeaves == WideLeaves::vertex_packs) {
+    (void)gathered;
     return bvh.pack(first, p);
-  gather_pack(bvh.index_pack(first, p), bvh.positions, bvh.indices, gathered);
-  return gathered;
+  } else {
+    gather_pack(bvh.index_pack(first, p), bvh.positions, bvh.indices, gathered);
+    return gathered;
+  }
+}
+
+// Where the leaf whose first pack is `first` begins, for prefetching.
+template <int Width, WideLeaves kLeaves>
+[[gnu::always_inline]] inline const char* leaf_address(const WideBvh<Width>& bvh, std::uint32_t first) {
+  if constexpr (kLeaves == WideLeaves::vertex_packs) {
+    return reinterpret_cast<const char*>(bvh.blocks.data() + first);
+  } else {
+    return reinterpret_cast<const char*>(&bvh.index_pack(first, 0));
+  }
 }
 
 // The leaf tests, one per triangle test. Moller-Trumbore (not the default)

@@ -102,7 +102,7 @@ template <int Width, int kOctant, class Test>
 // Closest hit of rays[index[r]] for r < count (count <= kStreamRays) into
 // hits[index[r]]; returns the rays tested per node fetched: how much the
 // stream shared.
-template <int Width, class Test, int kOctant>
+template <int Width, WideLeaves kLeaves, class Test, int kOctant>
 float stream_closest(const WideBvh<Width>& bvh, const Ray* rays, const std::uint32_t* index, int count, Hit* hits) {
   StreamRays<Width, Test> stream;
   StreamMask live = 0;
@@ -126,8 +126,8 @@ float stream_closest(const WideBvh<Width>& bvh, const Ray* rays, const std::uint
         if (entered == 0) break;
         for (int c = 0; c < entered; ++c) {
           const std::uint32_t ref = children[c].ref;
-          __builtin_prefetch(ChildRef::is_leaf(ref) ? bvh.leaf_data(ChildRef::first_pack(ref))
-                                                    : static_cast<const void*>(bvh.blocks.data() + ref));
+          __builtin_prefetch(ChildRef::is_leaf(ref) ? leaf_address<Width, kLeaves>(bvh, ChildRef::first_pack(ref))
+                                                    : reinterpret_cast<const char*>(bvh.blocks.data() + ref));
         }
         for (int c = 0; c < entered - 1; ++c) stack[stack_size++] = children[c];
         current = children[entered - 1];
@@ -139,7 +139,7 @@ float stream_closest(const WideBvh<Width>& bvh, const Ray* rays, const std::uint
       StreamMask found = 0;
       TrianglePack gathered;
       for (std::uint32_t p = 0; p < packs; ++p) {
-        const TrianglePack& pack = leaf_pack(bvh, first_pack, p, gathered);
+        const TrianglePack& pack = leaf_pack<Width, kLeaves>(bvh, first_pack, p, gathered);
         for (StreamMask bits = current.rays; bits != 0; bits &= bits - 1) {
           const int r = __builtin_ctz(bits);
           StreamRay<Width, Test>& ray = stream[r];
@@ -234,18 +234,18 @@ void trace_streams(const Ray* rays, std::size_t count, Index&& index, TraceSingl
   if (singles < count) trace_singles(singles, count - singles);
 }
 
-template <int Width, class Test>
+template <int Width, WideLeaves kLeaves, class Test>
 [[gnu::always_inline]] inline float stream_closest_for_octant(int octant, const WideBvh<Width>& bvh, const Ray* rays,
                                                               const std::uint32_t* index, int count, Hit* hits) {
   switch (octant) {
-    case 0: return stream_closest<Width, Test, 0>(bvh, rays, index, count, hits);
-    case 1: return stream_closest<Width, Test, 1>(bvh, rays, index, count, hits);
-    case 2: return stream_closest<Width, Test, 2>(bvh, rays, index, count, hits);
-    case 3: return stream_closest<Width, Test, 3>(bvh, rays, index, count, hits);
-    case 4: return stream_closest<Width, Test, 4>(bvh, rays, index, count, hits);
-    case 5: return stream_closest<Width, Test, 5>(bvh, rays, index, count, hits);
-    case 6: return stream_closest<Width, Test, 6>(bvh, rays, index, count, hits);
-    default: return stream_closest<Width, Test, 7>(bvh, rays, index, count, hits);
+    case 0: return stream_closest<Width, kLeaves, Test, 0>(bvh, rays, index, count, hits);
+    case 1: return stream_closest<Width, kLeaves, Test, 1>(bvh, rays, index, count, hits);
+    case 2: return stream_closest<Width, kLeaves, Test, 2>(bvh, rays, index, count, hits);
+    case 3: return stream_closest<Width, kLeaves, Test, 3>(bvh, rays, index, count, hits);
+    case 4: return stream_closest<Width, kLeaves, Test, 4>(bvh, rays, index, count, hits);
+    case 5: return stream_closest<Width, kLeaves, Test, 5>(bvh, rays, index, count, hits);
+    case 6: return stream_closest<Width, kLeaves, Test, 6>(bvh, rays, index, count, hits);
+    default: return stream_closest<Width, kLeaves, Test, 7>(bvh, rays, index, count, hits);
   }
 }
 
@@ -254,11 +254,11 @@ template <int Width, class Test>
 // result slots a few steps ahead are prefetched.
 inline constexpr std::size_t kOrderedPrefetchDistance = 8;
 
-template <int Width>
+template <int Width, WideLeaves kLeaves>
 [[gnu::noinline]] void intersect_rays_one_by_one(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays,
                                                  const std::uint32_t* order, std::size_t count, Hit* hits) {
   if (!order) {
-    intersect_rays<Width>(bvh, test, rays, hits, count);
+    intersect_rays<Width, kLeaves>(bvh, test, rays, hits, count);
     return;
   }
   NoTraversalCounters counters;
@@ -268,17 +268,17 @@ template <int Width>
       __builtin_prefetch(hits + order[i + kOrderedPrefetchDistance], 1);
     }
     hits[order[i]] = test == TriangleTest::moller_trumbore
-                         ? trace_closest<Width, MollerTrumboreTest>(bvh, rays[order[i]], counters)
-                         : trace_closest<Width, WatertightTest>(bvh, rays[order[i]], counters);
+                         ? trace_closest<Width, kLeaves, MollerTrumboreTest>(bvh, rays[order[i]], counters)
+                         : trace_closest<Width, kLeaves, WatertightTest>(bvh, rays[order[i]], counters);
   }
 }
 
-template <int Width>
+template <int Width, WideLeaves kLeaves>
 [[gnu::noinline]] void occluded_rays_one_by_one(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays,
                                                 const std::uint32_t* order, std::size_t count,
                                                 std::uint8_t* occluded) {
   if (!order) {
-    occluded_rays<Width>(bvh, test, rays, occluded, count);
+    occluded_rays<Width, kLeaves>(bvh, test, rays, occluded, count);
     return;
   }
   for (std::size_t i = 0; i < count; ++i) {
@@ -287,18 +287,18 @@ template <int Width>
       __builtin_prefetch(occluded + order[i + kOrderedPrefetchDistance], 1);
     }
     occluded[order[i]] = test == TriangleTest::moller_trumbore
-                             ? trace_any<Width, MollerTrumboreTest>(bvh, rays[order[i]])
-                             : trace_any<Width, WatertightTest>(bvh, rays[order[i]]);
+                             ? trace_any<Width, kLeaves, MollerTrumboreTest>(bvh, rays[order[i]])
+                             : trace_any<Width, kLeaves, WatertightTest>(bvh, rays[order[i]]);
   }
 }
 
 // The batch entry points of the streams (wide_kernels.hpp): rays[order[i]]
 // for i < count (order null: rays[i]), results to each ray's index.
-template <int Width>
+template <int Width, WideLeaves kLeaves>
 void intersect_rays_ordered(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays,
                             const std::uint32_t* order, std::size_t count, Hit* hits) {
   if (test == TriangleTest::moller_trumbore || bvh.empty()) {
-    intersect_rays_one_by_one<Width>(bvh, test, rays, order, count, hits);
+    intersect_rays_one_by_one<Width, kLeaves>(bvh, test, rays, order, count, hits);
     return;
   }
   std::uint32_t identity[kStreamRays];
@@ -306,15 +306,15 @@ void intersect_rays_ordered(const WideBvh<Width>& bvh, TriangleTest test, const 
       rays, count, [&](std::size_t i) -> std::uint32_t { return order ? order[i] : std::uint32_t(i); },
       [&](std::size_t first, std::size_t n) {
         if (order) {
-          intersect_rays_one_by_one<Width>(bvh, test, rays, order + first, n, hits);
+          intersect_rays_one_by_one<Width, kLeaves>(bvh, test, rays, order + first, n, hits);
         } else {
-          intersect_rays_one_by_one<Width>(bvh, test, rays + first, nullptr, n, hits + first);
+          intersect_rays_one_by_one<Width, kLeaves>(bvh, test, rays + first, nullptr, n, hits + first);
         }
       },
       [&](int octant, std::size_t first, int n) {
         if (!order)
           for (int k = 0; k < n; ++k) identity[k] = std::uint32_t(first) + std::uint32_t(k);
-        return stream_closest_for_octant<Width, WatertightTest>(octant, bvh, rays, order ? order + first : identity,
+        return stream_closest_for_octant<Width, kLeaves, WatertightTest>(octant, bvh, rays, order ? order + first : identity,
                                                                 n, hits);
       });
 }
@@ -323,8 +323,8 @@ void intersect_rays_ordered(const WideBvh<Width>& bvh, TriangleTest test, const 
 // light measured 5% slower than the rays one by one (armadillo, bunny00):
 // an any-hit walk stops at its first hit and takes no nearest-first order,
 // so sharing the node fetches saved less than the masks cost.
-template <int Width>
+template <int Width, WideLeaves kLeaves>
 void occluded_rays_ordered(const WideBvh<Width>& bvh, TriangleTest test, const Ray* rays,
                             const std::uint32_t* order, std::size_t count, std::uint8_t* occluded) {
-  occluded_rays_one_by_one<Width>(bvh, test, rays, order, count, occluded);
+  occluded_rays_one_by_one<Width, kLeaves>(bvh, test, rays, order, count, occluded);
 }

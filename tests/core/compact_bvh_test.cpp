@@ -49,7 +49,7 @@ TEST(CompactBvh, AnswersAsNaiveOnEveryQueryPath) {
   const std::shared_ptr<const TriangleMesh> mesh = mesh_with_invalid_triangles();
   const auto reference = naive::TriangleList::build(*mesh);
   const auto generator = test::build(*mesh, "bvh-sah");
-  for (const char* accel : {"bvh4", "bvh8"}) {
+  for (const char* accel : {"bvh8", "bvh8-compact"}) {
     for (const char* builder : {"sah", "morton"}) {
       BuildOptions options;
       options.accel = accel;
@@ -57,7 +57,7 @@ TEST(CompactBvh, AnswersAsNaiveOnEveryQueryPath) {
       options.threads = 2;
       const auto compact = make_compact_accelerator(mesh, options);
       const std::string what = std::string(accel) + " " + builder;
-      EXPECT_EQ(compact->stats().accel, std::string(accel) + "-compact") << what;
+      EXPECT_EQ(compact->stats().accel, "bvh8-compact") << what;
       EXPECT_EQ(compact->stats().valid_triangles, mesh->validate().valid) << what;
       gen::RayOptions ray_options;
       ray_options.width = 40;
@@ -135,8 +135,10 @@ TEST(CompactBvh, RefusesWhatItCannotDo) {
   EXPECT_FALSE(compact->refit(*mesh));
   EXPECT_THROW(save_structure(*compact), InvalidOptions);
   EXPECT_THROW(make_compact_accelerator(nullptr, options), InvalidOptions);
-  options.accel = "grid";
-  EXPECT_THROW(make_compact_accelerator(mesh, options), InvalidOptions);
+  for (const char* other : {"grid", "bvh4"}) {
+    options.accel = other;
+    EXPECT_THROW(make_compact_accelerator(mesh, options), InvalidOptions) << other;
+  }
   options.accel = "bvh8";
   options.sah_bins = 1;  // the options are checked as make_accelerator checks them
   EXPECT_THROW(make_compact_accelerator(mesh, options), InvalidOptions);

@@ -144,11 +144,6 @@ struct WideBvh {
   const IndexPack& index_pack(std::uint32_t first, std::uint32_t p) const {
     return std::launder(reinterpret_cast<const IndexPack*>(blocks.data()))[first + p];
   }
-  // Where the leaf whose first pack is `first` begins, in either layout.
-  const void* leaf_data(std::uint32_t first) const {
-    return leaves == WideLeaves::index_packs ? static_cast<const void*>(&index_pack(first, 0))
-                                             : static_cast<const void*>(blocks.data() + first);
-  }
   // The triangle ids of the p-th pack of a leaf, in either layout.
   const std::uint32_t* pack_ids(std::uint32_t first, std::uint32_t p) const {
     return leaves == WideLeaves::index_packs ? index_pack(first, p).id : pack(first, p).id;
