@@ -117,6 +117,21 @@ template <int Width, WideLeaves kLeaves>
   }
 }
 
+// All `packs` packs of a leaf, in place or gathered into `gathered` (room
+// for ChildRef::kMaxPacksPerLeaf).
+template <int Width, WideLeaves kLeaves>
+[[gnu::always_inline]] inline const TrianglePack* leaf_packs(const WideBvh<Width>& bvh, std::uint32_t first,
+                                                             std::uint32_t packs, TrianglePack* gathered) {
+  if constexpr (kLeaves == WideLeaves::vertex_packs) {
+    (void)packs, (void)gathered;
+    return &bvh.pack(first, 0);  // consecutive: a pack is a whole number of blocks
+  } else {
+    for (std::uint32_t p = 0; p < packs; ++p)
+      gather_pack(bvh.index_pack(first, p), bvh.positions, bvh.indices, gathered[p]);
+    return gathered;
+  }
+}
+
 // Where the leaf whose first pack is `first` begins, for prefetching.
 template <int Width, WideLeaves kLeaves>
 [[gnu::always_inline]] inline const char* leaf_address(const WideBvh<Width>& bvh, std::uint32_t first) {

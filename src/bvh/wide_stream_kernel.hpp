@@ -114,6 +114,7 @@ float stream_closest(const WideBvh<Width>& bvh, const Ray* rays, const std::uint
   int stack_size = 0;
   if (live != 0) stack[stack_size++] = {0, live};
   std::size_t fetches = 0, tests = 0;
+  TrianglePack gathered[ChildRef::kMaxPacksPerLeaf];  // index packs: a leaf's triangles, read once per stream
   while (stack_size > 0) {
     StreamEntry current = stack[--stack_size];
     for (;;) {
@@ -133,24 +134,15 @@ float stream_closest(const WideBvh<Width>& bvh, const Ray* rays, const std::uint
         current = children[entered - 1];
         continue;
       }
-      // Pack by pack, each tested against every ray of the stream (a
-      // closest hit does not depend on the order of its candidates).
       const std::uint32_t first_pack = ChildRef::first_pack(current.ref), packs = ChildRef::pack_count(current.ref);
-      StreamMask found = 0;
-      TrianglePack gathered;
-      for (std::uint32_t p = 0; p < packs; ++p) {
-        const TrianglePack& pack = leaf_pack<Width, kLeaves>(bvh, first_pack, p, gathered);
-        for (StreamMask bits = current.rays; bits != 0; bits &= bits - 1) {
-          const int r = __builtin_ctz(bits);
-          StreamRay<Width, Test>& ray = stream[r];
-          if (ray.leaf_tester.closest(pack, ray.traced.ray.tmin, ray.tmax, ray.hit, AcceptEveryHit{},
-                                      ray.traced.t_scale))
-            found |= StreamMask(1) << r;
-        }
-      }
-      for (StreamMask bits = found; bits != 0; bits &= bits - 1) {
+      const TrianglePack* leaf = leaf_packs<Width, kLeaves>(bvh, first_pack, packs, gathered);
+      for (StreamMask bits = current.rays; bits != 0; bits &= bits - 1) {
         StreamRay<Width, Test>& ray = stream[__builtin_ctz(bits)];
-        ray.cull_tmax = widen_upper(ray.tmax);
+        bool found = false;
+        for (std::uint32_t p = 0; p < packs; ++p)
+          found |= ray.leaf_tester.closest(leaf[p], ray.traced.ray.tmin, ray.tmax, ray.hit, AcceptEveryHit{},
+                                           ray.traced.t_scale);
+        if (found) ray.cull_tmax = widen_upper(ray.tmax);
       }
       break;
     }
