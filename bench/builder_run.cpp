@@ -38,16 +38,22 @@ struct Contender {
   std::function<void()> release;
 };
 
-Contender wide_contender(const TriangleMesh& mesh, const BenchConfig& config, const std::string& builder) {
+// compact: bvh8-compact over the bench's own mesh, shared (not copied), so
+// that its bytes are the structure's beyond the mesh.
+Contender wide_contender(const TriangleMesh& mesh, const BenchConfig& config, const std::string& builder,
+                         bool compact = false) {
   auto accel = std::make_shared<std::unique_ptr<Accelerator>>();
   Contender contender;
-  contender.name = "bvh8 " + builder;
-  contender.build = [&mesh, &config, builder, accel](unsigned threads) {
+  contender.name = (compact ? "bvh8-compact " : "bvh8 ") + builder;
+  contender.build = [&mesh, &config, builder, compact, accel](unsigned threads) {
     BuildOptions options = config.build;
     options.accel = "bvh8";
     options.wide_builder = builder;
     options.threads = threads;
-    *accel = make_accelerator(mesh, options);
+    // The mesh outlives every contender: a shared pointer that owns nothing.
+    *accel = compact ? make_compact_accelerator(std::shared_ptr<const TriangleMesh>(std::shared_ptr<void>(), &mesh),
+                                                options)
+                     : make_accelerator(mesh, options);
   };
   contender.prepare_trace = contender.build;
   contender.trace = [accel](std::span<const Ray> rays, std::span<Hit> hits, std::span<std::uint8_t> occluded,
@@ -129,7 +135,8 @@ Json run_builders(const std::string& name, const TriangleMesh& mesh, const Bench
   const BuildersConfig& builders = config.builders;
   if (builders.threads.empty() || builders.repeat == 0)
     throw InvalidOptions("builders: at least one thread count and one repeat");
-  std::vector<Contender> contenders = {wide_contender(mesh, config, "sah"), wide_contender(mesh, config, "morton")};
+  std::vector<Contender> contenders = {wide_contender(mesh, config, "sah"), wide_contender(mesh, config, "morton"),
+                                       wide_contender(mesh, config, "sah", true)};
   if (embree_available())
     for (const char* quality : {"low", "medium", "high"}) contenders.push_back(embree_contender(mesh, quality));
 

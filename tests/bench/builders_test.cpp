@@ -4,6 +4,7 @@
 // Speed is never asserted.
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -38,7 +39,7 @@ TEST(Builders, EveryContenderOnEveryThreadCount) {
   EXPECT_EQ(entry["rays"].get<std::size_t>(), std::size_t(33 * 21));
   std::vector<std::string> names;
   for (const Json& row : entry["contenders"]) names.push_back(row["name"].get<std::string>());
-  std::vector<std::string> expected = {"bvh8 sah", "bvh8 morton"};
+  std::vector<std::string> expected = {"bvh8 sah", "bvh8 morton", "bvh8-compact sah"};
   if (bench::embree_available()) expected.insert(expected.end(), {"embree low", "embree medium", "embree high"});
   EXPECT_EQ(names, expected);
 
@@ -64,8 +65,12 @@ TEST(Builders, EveryContenderOnEveryThreadCount) {
     if (name.rfind("bvh8", 0) == 0) {
       EXPECT_EQ(row["answers_differing_from_first"].get<std::size_t>(), 0u) << name;
       rtaccel::BuildOptions options;
-      options.wide_builder = name == "bvh8 sah" ? "sah" : "morton";
-      const double bytes = double(rtaccel::make_accelerator(mesh, options)->stats().total_bytes());
+      options.wide_builder = name == "bvh8 morton" ? "morton" : "sah";
+      const rtaccel::AccelStats stats =
+          name == "bvh8-compact sah"
+              ? rtaccel::make_compact_accelerator(std::make_shared<const rtaccel::TriangleMesh>(mesh), options)->stats()
+              : rtaccel::make_accelerator(mesh, options)->stats();
+      const double bytes = double(stats.total_bytes());
       EXPECT_DOUBLE_EQ(row["bytes_per_triangle"].get<double>(), bytes / double(mesh.triangle_count())) << name;
     }
   }
