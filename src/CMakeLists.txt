@@ -13,6 +13,7 @@ add_library(rtaccel
   bvh/spatial_split_builder.cpp
   bvh/spatial_split_binning.cpp
   bvh/bvh2.cpp
+  bvh/huge_pages.cpp
   bvh/refit.cpp
   bvh/bvh2_accelerator.cpp
   bvh/wide_bvh.cpp

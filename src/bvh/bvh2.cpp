@@ -21,7 +21,7 @@ BuildPrimitive primitive_of(const TriangleMesh& mesh, std::size_t i) {
 std::vector<BuildPrimitive> make_build_primitives(const TriangleMesh& mesh) {
   const MeshValidation validation = mesh.validate();
   std::vector<BuildPrimitive> primitives;
-  primitives.reserve(validation.valid);
+  reserve_on_huge_pages(primitives, validation.valid);
   for (std::size_t i = 0; i < mesh.indices.size(); ++i)
     if (validation.flags[i] == TriangleFlag::valid) primitives.push_back(primitive_of(mesh, i));
   return primitives;
@@ -40,7 +40,8 @@ std::vector<BuildPrimitive> make_build_primitives(const TriangleMesh& mesh, bool
     first[chunk + 1] = valid;
   });
   for (std::size_t c = 0; c < chunks; ++c) first[c + 1] += first[c];
-  std::vector<BuildPrimitive> primitives(first[chunks]);
+  std::vector<BuildPrimitive> primitives;
+  resize_on_huge_pages(primitives, first[chunks]);
   for_each_chunk(count, kParallelChunk, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
     std::size_t at = first[chunk];
     for (std::size_t i = begin; i < end; ++i)
@@ -61,8 +62,8 @@ std::vector<BuildPrimitive> make_build_primitives(std::span<const Aabb> boxes) {
 }
 
 void store_leaf_triangles(const TriangleMesh& mesh, std::span<const BuildPrimitive> leaf_order, Bvh2& bvh) {
-  bvh.triangles.resize(leaf_order.size());
-  bvh.triangle_ids.resize(leaf_order.size());
+  resize_on_huge_pages(bvh.triangles, leaf_order.size());
+  resize_on_huge_pages(bvh.triangle_ids, leaf_order.size());
   for (std::size_t i = 0; i < leaf_order.size(); ++i) {
     const std::uint32_t id = leaf_order[i].triangle_id;
     bvh.triangles[i] = mesh.vertices(id);

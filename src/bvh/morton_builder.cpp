@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "huge_pages.hpp"
 #include "top_down_builder.hpp"
 
 namespace rtaccel::bvh {
@@ -39,7 +40,8 @@ struct MortonKey {
 void radix_sort_by_code(std::vector<MortonKey>& keys) {
   constexpr int kDigitBits = 11;
   constexpr std::uint64_t kDigitMask = (std::uint64_t{1} << kDigitBits) - 1;
-  std::vector<MortonKey> sorted(keys.size());
+  std::vector<MortonKey> sorted;
+  resize_on_huge_pages(sorted, keys.size());
   std::vector<std::size_t> offsets(std::size_t{1} << kDigitBits);
   for (int shift = 0; shift < 3 * kBitsPerAxis; shift += kDigitBits) {
     std::fill(offsets.begin(), offsets.end(), 0);
@@ -73,7 +75,7 @@ std::vector<Bvh2Node> build_topology(const std::uint64_t* codes, std::size_t cou
     unsigned depth;
   };
   std::vector<Bvh2Node> nodes;
-  nodes.reserve(count / std::max<std::size_t>(1, leaf_size / 2) * 2 + 1);
+  reserve_on_huge_pages(nodes, count / std::max<std::size_t>(1, leaf_size / 2) * 2 + 1);
   nodes.emplace_back();
   std::vector<Pending> pending{{0, 0, count, 0}};
   while (!pending.empty()) {
@@ -102,7 +104,8 @@ std::vector<Bvh2Node> build_topology(const std::uint64_t* codes, std::size_t cou
 // pass over each node's primitives, since a union is exact), stored padded
 // as the top-down builders store them.
 void set_bounds(std::vector<Bvh2Node>& nodes, std::span<const BuildPrimitive> primitives, bool parallel) {
-  std::vector<Aabb> exact(nodes.size());
+  std::vector<Aabb> exact;
+  resize_on_huge_pages(exact, nodes.size());
   const auto leaves = [&](std::size_t, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       if (!nodes[i].is_leaf()) continue;
@@ -136,7 +139,7 @@ Bvh2 MortonBuilder::build(const TriangleMesh& mesh) const {
   const bool parallel = options_.threads != 1;
   run_build_arena(options_.threads, [&] {
     primitives = make_build_primitives(mesh, parallel);
-    codes.resize(primitives.size());
+    resize_on_huge_pages(codes, primitives.size());
     // Codes on a 2^21 grid over the centroids' box.
     const Aabb centroids = bounds_of(primitives, parallel).centroids;
     Vec3f scale;
@@ -146,7 +149,8 @@ Bvh2 MortonBuilder::build(const TriangleMesh& mesh) const {
       const float cells = float((1u << kBitsPerAxis) - 1) / extent;
       scale[axis] = extent > 0.0f && std::isfinite(extent) && std::isfinite(cells) ? cells : 0.0f;
     }
-    std::vector<MortonKey> keys(primitives.size());
+    std::vector<MortonKey> keys;
+    resize_on_huge_pages(keys, primitives.size());
     const auto make_keys = [&](std::size_t, std::size_t begin, std::size_t end) {
       for (std::size_t i = begin; i < end; ++i) {
         std::uint64_t code = 0;
@@ -167,7 +171,8 @@ Bvh2 MortonBuilder::build(const TriangleMesh& mesh) const {
       make_keys(0, 0, primitives.size());
     }
     radix_sort_by_code(keys);
-    std::vector<BuildPrimitive> sorted(primitives.size());
+    std::vector<BuildPrimitive> sorted;
+    resize_on_huge_pages(sorted, primitives.size());
     const auto gather = [&](std::size_t, std::size_t begin, std::size_t end) {
       for (std::size_t i = begin; i < end; ++i) {
         sorted[i] = primitives[keys[i].index];

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "build_input.hpp"
+#include "huge_pages.hpp"
 
 namespace rtaccel::bvh {
 
@@ -196,7 +197,8 @@ class TopDownBuild {
       return nodes;
     }
     const Fragment tree = build_parallel(0, count_, root, 0);
-    std::vector<Bvh2Node> nodes(tree.size);
+    std::vector<Bvh2Node> nodes;
+    resize_on_huge_pages(nodes, tree.size);
     nodes[0] = relocated(tree.nodes[0], 0);
     flatten(tree, 1, nodes);
     return nodes;
@@ -241,7 +243,7 @@ class TopDownBuild {
       NodeBounds bounds;
     };
     const std::size_t root = out.size();
-    out.reserve(root + 2 * (end - begin) - 1);
+    reserve_on_huge_pages(out, root + 2 * (end - begin) - 1);
     out.emplace_back();
     // Last in, first out, with the left child pushed last: the left subtree
     // is finished before the right one starts, giving depth-first order. It
@@ -325,8 +327,8 @@ inline void store_leaf_order(const TriangleMesh& mesh, std::span<const BuildPrim
     store_leaf_triangles(mesh, leaf_order, bvh);
     return;
   }
-  bvh.triangles.resize(leaf_order.size());
-  bvh.triangle_ids.resize(leaf_order.size());
+  resize_on_huge_pages(bvh.triangles, leaf_order.size());
+  resize_on_huge_pages(bvh.triangle_ids, leaf_order.size());
   for_each_chunk(leaf_order.size(), kParallelChunk, [&](std::size_t, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       const std::uint32_t id = leaf_order[i].triangle_id;

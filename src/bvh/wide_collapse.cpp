@@ -5,6 +5,7 @@
 #include <new>
 #include <stdexcept>
 
+#include "huge_pages.hpp"
 #include "top_down_builder.hpp"
 #include "rtaccel/bvh/wide_bvh.hpp"
 
@@ -26,8 +27,11 @@ class WideCollapser {
     // With index packs (a tenth of a vertex pack's bytes) the nodes are
     // most of the tree: about 0.7 blocks per triangle.
     const std::size_t triangles = binary_.triangles.size();
-    wide_.blocks.reserve((wide_.leaves == WideLeaves::index_packs ? triangles * 3 / 4 : triangles * 5 / 2) +
-                         WideBvh<Width>::kNodeBlocks);
+    // On huge pages: fewer faults while it is written, fewer TLB misses
+    // while it is traced.
+    reserve_on_huge_pages(wide_.blocks,
+                          (wide_.leaves == WideLeaves::index_packs ? triangles * 3 / 4 : triangles * 5 / 2) +
+                              WideBvh<Width>::kNodeBlocks);
     // The root becomes the wide root's only child when it is a leaf, so
     // the kernel always starts at a node.
     if (binary_.nodes[0].is_leaf()) {
@@ -123,8 +127,8 @@ class WideCollapser {
   // (a subtree's triangles are contiguous: the nodes are depth-first).
   void count_subtrees() {
     const std::size_t n = binary_.nodes.size();
-    subtree_triangles_.assign(n, 0);
-    subtree_first_.assign(n, 0);
+    resize_on_huge_pages(subtree_triangles_, n);
+    resize_on_huge_pages(subtree_first_, n);
     for (std::size_t i = n; i-- > 0;) {  // children come after their parent
       const Bvh2Node& node = binary_.nodes[i];
       if (node.is_leaf()) {
