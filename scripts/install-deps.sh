@@ -14,6 +14,7 @@ required=(
   cmake ninja-build g++
   libassimp-dev libtbb-dev libcli11-dev nlohmann-json3-dev libstb-dev
   libgtest-dev libbenchmark-dev libembree-dev
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
 )
 optional=(clang libclang-rt-14-dev embree-tools)
 

@@ -36,7 +36,7 @@ suppressions="$root/tests/tsan.supp"
   "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread" \
   "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=thread" \
   -DRTACCEL_BUILD_TOOLS=ON -DRTACCEL_BUILD_TESTS=ON \
-  -DRTACCEL_SANITIZE=OFF -DRTACCEL_BUILD_EMBREE_COMPAT=OFF
+  -DRTACCEL_SANITIZE=OFF -DRTACCEL_BUILD_EMBREE_COMPAT=OFF -DRTACCEL_PYTHON=OFF
 "$cmake" --build "$build" -j "$jobs" --target rtaccel_concurrency_tests
 
 log="$build/tsan-report.txt"

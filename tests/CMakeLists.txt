@@ -56,3 +56,22 @@ add_subdirectory(embree)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/embree_compat/CMakeLists.txt)
   add_subdirectory(embree_compat)
 endif()
+
+# The Python module's pytest suite, run by the interpreter it was built for.
+if(RTACCEL_PYTHON_BUILT)
+  execute_process(COMMAND ${RTACCEL_PYTHON_EXECUTABLE} -c "import pytest" RESULT_VARIABLE pytest_probe ERROR_QUIET)
+  if(pytest_probe EQUAL 0)
+    add_test(NAME python.pytest
+             COMMAND ${RTACCEL_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python.pytest PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${RTACCEL_PYTHON_MODULE_DIR};RTACCEL_TEST_MESH_DIR=${PROJECT_SOURCE_DIR}/cache/meshes"
+      LABELS python)
+    add_test(NAME python.example
+             COMMAND ${RTACCEL_PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/cast_rays.py sphere:4)
+    set_tests_properties(python.example PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${RTACCEL_PYTHON_MODULE_DIR}" PASS_REGULAR_EXPRESSION "rays, [1-9][0-9]* hits"
+      LABELS python)
+  else()
+    message(STATUS "rtaccel: no Python tests (${RTACCEL_PYTHON_EXECUTABLE} lacks pytest: apt-get install python3-pytest)")
+  endif()
+endif()

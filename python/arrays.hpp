@@ -1,0 +1,39 @@
+// numpy arrays in and out of the library's types, with clear errors for
+// wrong shapes, dtypes and values.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "rtaccel/geometry.hpp"
+#include "rtaccel/mesh.hpp"
+
+namespace rtaccel::python {
+
+namespace py = pybind11;
+
+// vertices (N, 3) of any real dtype, triangles (M, 3) of any integer dtype
+// with every index in [0, 2^32); the triangles may name vertices that do not
+// exist (the structures skip such triangles, as they skip NaN and degenerate
+// ones). Throws std::invalid_argument (ValueError) otherwise.
+TriangleMesh mesh_from_arrays(const py::array& vertices, const py::array& triangles);
+
+// Rays of shape (N, 6) (origin, direction: tmin 0, tmax inf) or (N, 8) (the
+// library's Ray: origin, tmin, direction, tmax), any real dtype. A C-ordered
+// float32 (N, 8) array is read in place; anything else is converted into
+// `storage`. Throws std::invalid_argument for any other shape.
+std::span<const Ray> rays_from_array(const py::array& rays, std::vector<Ray>& storage);
+
+// A new one-dimensional array of `count` elements, or two-dimensional
+// (count, columns) when columns > 0.
+template <class T>
+py::array_t<T> new_array(std::size_t count, std::size_t columns = 0) {
+  if (columns == 0) return py::array_t<T>({py::ssize_t(count)});
+  return py::array_t<T>({py::ssize_t(count), py::ssize_t(columns)});
+}
+
+}  // namespace rtaccel::python

@@ -1,0 +1,194 @@
+// The Python module `rtaccel`: meshes from numpy arrays or files, every
+// accelerator of the library with its options, closest-hit and any-hit
+// queries over arrays of rays (the GIL released while they run), refit and
+// statistics. Errors are Python exceptions carrying the library's message:
+// ValueError for bad input and options, RuntimeError for files that cannot
+// be read.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "arrays.hpp"
+#include "rtaccel/accelerator.hpp"
+#include "rtaccel/gen/scene_generators.hpp"
+
+namespace rtaccel::python {
+
+namespace {
+
+// A mesh the module's accelerators can share (bvh8-compact reads it in
+// place).
+struct Mesh {
+  std::shared_ptr<const TriangleMesh> mesh;
+};
+
+py::array_t<float> vertices_of(const Mesh& self) {
+  auto out = new_array<float>(self.mesh->positions.size(), 3);
+  std::copy_n(&self.mesh->positions.data()->x, self.mesh->positions.size() * 3, out.mutable_data());
+  return out;
+}
+
+py::array_t<std::uint32_t> triangles_of(const Mesh& self) {
+  auto out = new_array<std::uint32_t>(self.mesh->indices.size(), 3);
+  std::uint32_t* to = out.mutable_data();
+  for (const auto& triangle : self.mesh->indices) to = std::copy(triangle.begin(), triangle.end(), to);
+  return out;
+}
+
+py::dict validation_of(const Mesh& self) {
+  const MeshValidation v = self.mesh->validate();
+  py::dict out;
+  out["triangles"] = v.triangles;
+  out["valid"] = v.valid;
+  out["index_out_of_range"] = v.index_out_of_range;
+  out["non_finite"] = v.non_finite;
+  out["degenerate"] = v.degenerate;
+  return out;
+}
+
+TriangleTest triangle_test_named(const std::string& name) {
+  if (name == "watertight") return TriangleTest::watertight;
+  if (name == "moller-trumbore") return TriangleTest::moller_trumbore;
+  throw InvalidOptions("triangle_test must be watertight or moller-trumbore, got '" + name + "'");
+}
+
+class Accelerator {
+ public:
+  Accelerator(const Mesh& mesh, const std::string& accel, unsigned threads, const std::string& triangle_test,
+              const std::string& wide_builder, const std::string& wide_isa) {
+    options_.accel = accel;
+    options_.threads = threads;
+    options_.triangle_test = triangle_test_named(triangle_test);
+    options_.wide_builder = wide_builder;
+    options_.wide_isa = wide_isa;
+    py::gil_scoped_release unlocked;
+    // The compact layout shares the module's mesh instead of copying it.
+    accel_ = accel == "bvh8-compact" ? make_compact_accelerator(mesh.mesh, options_)
+                                     : make_accelerator(*mesh.mesh, options_);
+  }
+
+  py::dict intersect(const py::array& rays) const {
+    std::vector<Ray> storage;
+    const std::span<const Ray> traced = rays_from_array(rays, storage);
+    std::vector<Hit> hits(traced.size());
+    {
+      py::gil_scoped_release unlocked;
+      accel_->intersect(traced, hits);
+    }
+    auto t = new_array<float>(hits.size());
+    auto prim = new_array<std::uint32_t>(hits.size());
+    auto uv = new_array<float>(hits.size(), 2);
+    float* t_out = t.mutable_data();
+    std::uint32_t* prim_out = prim.mutable_data();
+    float* uv_out = uv.mutable_data();
+    for (std::size_t i = 0; i < hits.size(); ++i) {
+      t_out[i] = hits[i].t;
+      prim_out[i] = hits[i].prim;
+      uv_out[2 * i] = hits[i].u;
+      uv_out[2 * i + 1] = hits[i].v;
+    }
+    py::dict out;
+    out["t"] = t;
+    out["prim"] = prim;
+    out["uv"] = uv;
+    return out;
+  }
+
+  py::array_t<bool> occluded(const py::array& rays) const {
+    std::vector<Ray> storage;
+    const std::span<const Ray> traced = rays_from_array(rays, storage);
+    std::vector<std::uint8_t> blocked(traced.size());
+    {
+      py::gil_scoped_release unlocked;
+      accel_->occluded(traced, blocked);
+    }
+    auto out = new_array<bool>(blocked.size());
+    bool* to = out.mutable_data();
+    for (std::size_t i = 0; i < blocked.size(); ++i) to[i] = blocked[i] != 0;
+    return out;
+  }
+
+  bool refit(const Mesh& mesh) {
+    py::gil_scoped_release unlocked;
+    return accel_->refit(*mesh.mesh);
+  }
+  bool can_refit() const { return accel_->can_refit(); }
+
+  py::dict stats() const {
+    const AccelStats s = accel_->stats();
+    py::dict out;
+    out["accel"] = s.accel;
+    out["triangles"] = s.triangles;
+    out["valid_triangles"] = s.valid_triangles;
+    out["nodes"] = s.nodes;
+    out["leaves"] = s.leaves;
+    out["max_depth"] = s.max_depth;
+    out["node_bytes"] = s.node_bytes;
+    out["index_bytes"] = s.index_bytes;
+    out["triangle_bytes"] = s.triangle_bytes;
+    out["mesh_copy_bytes"] = s.mesh_copy_bytes;
+    out["total_bytes"] = s.total_bytes();
+    out["bytes_per_triangle"] = s.bytes_per_triangle();
+    out["sah_cost"] = s.sah_cost;
+    out["build_ms"] = s.build_ms;
+    out["triangle_test"] = s.triangle_test;
+    out["simd"] = s.simd;
+    return out;
+  }
+
+ private:
+  BuildOptions options_;
+  std::unique_ptr<rtaccel::Accelerator> accel_;
+};
+
+}  // namespace
+
+PYBIND11_MODULE(rtaccel, m) {
+  m.doc() = "Ray queries against triangle meshes: every acceleration structure of the rtaccel library "
+            "(bvh8 by default), watertight, with numpy arrays in and out.";
+  m.attr("MISS") = py::int_(kInvalidPrim);
+  m.def("accelerator_names", &accelerator_names, "The structures Accelerator can build, by name.");
+
+  py::class_<Mesh>(m, "Mesh", "A triangle mesh: vertices (N, 3) and triangles (M, 3) of vertex indices.")
+      .def(py::init([](const py::array& vertices, const py::array& triangles) {
+             return Mesh{std::make_shared<const TriangleMesh>(mesh_from_arrays(vertices, triangles))};
+           }),
+           py::arg("vertices"), py::arg("triangles"))
+      .def_static(
+          "load",
+          [](const std::string& path) {
+            py::gil_scoped_release unlocked;
+            return Mesh{std::make_shared<const TriangleMesh>(gen::load_mesh(path))};
+          },
+          py::arg("path"),
+          "A mesh file (OBJ, PLY, OFF, STL, glTF and what Assimp reads) or a scene spec such as "
+          "'uniform:1000' or 'sphere:3'.")
+      .def_property_readonly("vertices", &vertices_of, "A copy of the vertices, float32 (N, 3).")
+      .def_property_readonly("triangles", &triangles_of, "A copy of the triangles, uint32 (M, 3).")
+      .def_property_readonly("triangle_count", [](const Mesh& self) { return self.mesh->triangle_count(); })
+      .def("validate", &validation_of,
+           "How many triangles can be hit, and why the others cannot (out-of-range index, NaN or infinite "
+           "corner, zero area).");
+
+  py::class_<Accelerator>(m, "Accelerator", "An acceleration structure built over a mesh.")
+      .def(py::init<const Mesh&, const std::string&, unsigned, const std::string&, const std::string&,
+                    const std::string&>(),
+           py::arg("mesh"), py::arg("accel") = "bvh8", py::arg("threads") = 0u,
+           py::arg("triangle_test") = "watertight", py::arg("wide_builder") = "sah", py::arg("wide_isa") = "auto")
+      .def("intersect", &Accelerator::intersect, py::arg("rays"),
+           "Closest hits of rays (N, 6) or (N, 8): a dict of t (float32, inf on a miss), prim (uint32, "
+           "rtaccel.MISS on a miss) and uv (float32 (N, 2), the barycentric weights of the second and third "
+           "corner).")
+      .def("occluded", &Accelerator::occluded, py::arg("rays"),
+           "Whether each ray hits anything within [tmin, tmax] (bool (N,)).")
+      .def("refit", &Accelerator::refit, py::arg("mesh"),
+           "Follows the mesh's moved vertices, keeping the tree; False where a rebuild is needed.")
+      .def_property_readonly("can_refit", &Accelerator::can_refit)
+      .def("stats", &Accelerator::stats, "Node counts, depth, bytes, SAH cost and build time.");
+}
+
+}  // namespace rtaccel::python
