@@ -3,6 +3,7 @@
 add_library(rtaccel
   mesh.cpp
   accelerator.cpp
+  closest_point.cpp
   saved_structure.cpp
   naive/naive_accelerator.cpp
   bvh/median_builder.cpp

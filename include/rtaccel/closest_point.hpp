@@ -1,0 +1,45 @@
+// Closest-point queries: for a point in space, the nearest point of a mesh's
+// surface, which triangle it lies on and where (barycentric weights), found
+// by a best-first walk of a binned-SAH BVH that skips every box farther than
+// the best triangle so far. Distances are computed in double precision.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "rtaccel/bvh/bvh2.hpp"
+#include "rtaccel/geometry.hpp"
+#include "rtaccel/mesh.hpp"
+
+namespace rtaccel {
+
+struct ClosestPoint {
+  Vec3f point{};                     // on the surface
+  float distance = 0.0f;             // from the query point
+  std::uint32_t prim = kInvalidPrim;  // the triangle; kInvalidPrim with no valid triangle or a non-finite query
+  float u = 0.0f, v = 0.0f;          // weights of the triangle's second and third corner at `point`
+};
+
+class ClosestPointQuery {
+ public:
+  // Over the mesh's valid triangles (TriangleMesh::validate); the mesh may
+  // be destroyed after. threads: for building and for batches (0: all).
+  explicit ClosestPointQuery(const TriangleMesh& mesh, unsigned threads = 0);
+
+  // The nearest surface point; among triangles at the same distance, the
+  // lowest index. A NaN or infinite query point, or a mesh without valid
+  // triangles, gives prim = kInvalidPrim, distance +inf and point NaN.
+  ClosestPoint closest(Vec3f point) const;
+  // closest() of each point, spread over the threads; out.size() must equal
+  // points.size().
+  void closest(std::span<const Vec3f> points, std::span<ClosestPoint> out) const;
+
+  std::size_t triangle_count() const { return bvh_.triangles.size(); }
+
+ private:
+  bvh::Bvh2 bvh_;
+  unsigned threads_;
+};
+
+}  // namespace rtaccel
