@@ -34,9 +34,21 @@ pybind11_add_module(rtaccel_python MODULE
   module.cpp
   arrays.cpp
 )
+# The package build/python/rtaccel: the compiled _core and the pure-Python
+# parts (the Open3D-compatible RaycastingScene), copied at every build.
 set_target_properties(rtaccel_python PROPERTIES
-  OUTPUT_NAME rtaccel
-  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  OUTPUT_NAME _core
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/rtaccel)
+set(package_sources rtaccel/__init__.py rtaccel/open3d_compat.py)
+set(copied)
+foreach(source ${package_sources})
+  add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/python/${source}
+                     COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/${source} ${CMAKE_BINARY_DIR}/python/${source}
+                     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${source})
+  list(APPEND copied ${CMAKE_BINARY_DIR}/python/${source})
+endforeach()
+add_custom_target(rtaccel_python_package ALL DEPENDS ${copied})
+add_dependencies(rtaccel_python rtaccel_python_package)
 target_link_libraries(rtaccel_python PRIVATE rtaccel rtaccel_io)
 rtaccel_set_warnings(rtaccel_python)
 set(RTACCEL_PYTHON_MODULE_DIR ${CMAKE_BINARY_DIR}/python PARENT_SCOPE)

@@ -90,4 +90,18 @@ std::span<const Ray> rays_from_array(const py::array& rays, std::vector<Ray>& st
   return storage;
 }
 
+std::vector<Vec3f> points_from_array(const py::array& points) {
+  require_rows(points, "points", 3);
+  if (!is_real(points))
+    throw std::invalid_argument("points must be a real array, got dtype " + std::string(py::str(points.dtype())));
+  const auto values = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(points);
+  std::vector<Vec3f> out(std::size_t(values.shape(0)));
+  const float* v = values.data();
+  for (Vec3f& p : out) {
+    p = {v[0], v[1], v[2]};
+    v += 3;
+  }
+  return out;
+}
+
 }  // namespace rtaccel::python

@@ -28,6 +28,9 @@ TriangleMesh mesh_from_arrays(const py::array& vertices, const py::array& triang
 // `storage`. Throws std::invalid_argument for any other shape.
 std::span<const Ray> rays_from_array(const py::array& rays, std::vector<Ray>& storage);
 
+// Points of shape (N, 3), any real dtype.
+std::vector<Vec3f> points_from_array(const py::array& points);
+
 // A new one-dimensional array of `count` elements, or two-dimensional
 // (count, columns) when columns > 0.
 template <class T>

@@ -1,4 +1,4 @@
-// The Python module `rtaccel`: meshes from numpy arrays or files, every
+// The Python module `rtaccel._core` (re-exported by the package rtaccel): meshes from numpy arrays or files, every
 // accelerator of the library with its options, closest-hit and any-hit
 // queries over arrays of rays (the GIL released while they run), refit and
 // statistics. Errors are Python exceptions carrying the library's message:
@@ -14,6 +14,7 @@
 
 #include "arrays.hpp"
 #include "rtaccel/accelerator.hpp"
+#include "rtaccel/closest_point.hpp"
 #include "rtaccel/gen/scene_generators.hpp"
 
 namespace rtaccel::python {
@@ -145,9 +146,50 @@ class Accelerator {
   std::unique_ptr<rtaccel::Accelerator> accel_;
 };
 
+class ClosestPoints {
+ public:
+  ClosestPoints(const Mesh& mesh, unsigned threads) {
+    py::gil_scoped_release unlocked;
+    query_ = std::make_unique<ClosestPointQuery>(*mesh.mesh, threads);
+  }
+
+  py::dict query(const py::array& points) const {
+    const std::vector<Vec3f> queries = points_from_array(points);
+    std::vector<ClosestPoint> found(queries.size());
+    {
+      py::gil_scoped_release unlocked;
+      query_->closest(queries, found);
+    }
+    auto where = new_array<float>(found.size(), 3);
+    auto distance = new_array<float>(found.size());
+    auto prim = new_array<std::uint32_t>(found.size());
+    auto uv = new_array<float>(found.size(), 2);
+    float *where_out = where.mutable_data(), *distance_out = distance.mutable_data(), *uv_out = uv.mutable_data();
+    std::uint32_t* prim_out = prim.mutable_data();
+    for (std::size_t i = 0; i < found.size(); ++i) {
+      where_out[3 * i] = found[i].point.x;
+      where_out[3 * i + 1] = found[i].point.y;
+      where_out[3 * i + 2] = found[i].point.z;
+      distance_out[i] = found[i].distance;
+      prim_out[i] = found[i].prim;
+      uv_out[2 * i] = found[i].u;
+      uv_out[2 * i + 1] = found[i].v;
+    }
+    py::dict out;
+    out["points"] = where;
+    out["distance"] = distance;
+    out["prim"] = prim;
+    out["uv"] = uv;
+    return out;
+  }
+
+ private:
+  std::unique_ptr<ClosestPointQuery> query_;
+};
+
 }  // namespace
 
-PYBIND11_MODULE(rtaccel, m) {
+PYBIND11_MODULE(_core, m) {
   m.doc() = "Ray queries against triangle meshes: every acceleration structure of the rtaccel library "
             "(bvh8 by default), watertight, with numpy arrays in and out.";
   m.attr("MISS") = py::int_(kInvalidPrim);
@@ -189,6 +231,13 @@ PYBIND11_MODULE(rtaccel, m) {
            "Follows the mesh's moved vertices, keeping the tree; False where a rebuild is needed.")
       .def_property_readonly("can_refit", &Accelerator::can_refit)
       .def("stats", &Accelerator::stats, "Node counts, depth, bytes, SAH cost and build time.");
+
+  py::class_<ClosestPoints>(m, "ClosestPoints", "Nearest surface points of a mesh (a BVH walked best first).")
+      .def(py::init<const Mesh&, unsigned>(), py::arg("mesh"), py::arg("threads") = 0u)
+      .def("query", &ClosestPoints::query, py::arg("points"),
+           "For points (N, 3): a dict of points (float32 (N, 3), on the surface), distance (float32), prim "
+           "(uint32, the triangle; rtaccel.MISS for a non-finite point or a mesh without valid triangles) and uv "
+           "(float32 (N, 2), the weights of the triangle's second and third corner).");
 }
 
 }  // namespace rtaccel::python
