@@ -4,6 +4,7 @@ add_library(rtaccel
   mesh.cpp
   accelerator.cpp
   closest_point.cpp
+  all_hits.cpp
   saved_structure.cpp
   naive/naive_accelerator.cpp
   bvh/median_builder.cpp

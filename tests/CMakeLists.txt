@@ -20,6 +20,7 @@ add_executable(rtaccel_core_tests
   core/morton_builder_test.cpp
   core/compact_bvh_test.cpp
   core/closest_point_test.cpp
+  core/all_hits_test.cpp
   core/scene_test.cpp
   core/refit_test.cpp
   core/hit_filter_test.cpp

@@ -59,6 +59,12 @@ struct MollerTrumboreTest {
   // along). Every comparison is written so that a NaN rejects the hit instead
   // of accepting it, and a determinant without a usable reciprocal (denormal,
   // or overflowed for coordinates near FLT_MAX) rejects it too.
+  // kCountOnce: a zero weight (a ray through an edge or a corner) counts
+  // only on the triangle that owns that edge by a fill rule, so that each
+  // crossing of a surface is reported once (rtaccel/all_hits.hpp); off, a
+  // ray through a shared edge hits both triangles, as a closest-hit query
+  // wants (it keeps the lower index).
+  template <bool kCountOnce = false>
   static bool intersect(const TriangleVertices& tri, const RayData& ray, float tmin, float tmax, TriangleHit& hit) {
     const Vec3f edge1 = tri.v1 - tri.v0;
     const Vec3f edge2 = tri.v2 - tri.v0;
@@ -132,6 +138,12 @@ struct WatertightTest {
     }
   };
 
+  // kCountOnce: a zero weight (a ray through an edge or a corner) counts
+  // only on the triangle that owns that edge by a fill rule, so that each
+  // crossing of a surface is reported once (rtaccel/all_hits.hpp); off, a
+  // ray through a shared edge hits both triangles, as a closest-hit query
+  // wants (it keeps the lower index).
+  template <bool kCountOnce = false>
   static bool intersect(const TriangleVertices& tri, const RayData& ray, float tmin, float tmax, TriangleHit& hit) {
     const Vec3f a = tri.v0 - ray.org, b = tri.v1 - ray.org, c = tri.v2 - ray.org;
     const float ax = a[ray.kx] - ray.shear_x * a[ray.kz], ay = a[ray.ky] - ray.shear_y * a[ray.kz];
@@ -141,7 +153,7 @@ struct WatertightTest {
     const float v = ax * cy - ay * cx;  // weight of v1
     const float w = bx * ay - by * ax;  // weight of v2
     if (needs_exact(u) || needs_exact(v) || needs_exact(w))
-      return intersect_near_edge(a, b, c, ax, ay, bx, by, cx, cy, u, v, w, ray, tmin, tmax, hit);
+      return intersect_near_edge<kCountOnce>(a, b, c, ax, ay, bx, by, cx, cy, u, v, w, ray, tmin, tmax, hit);
     if ((u < 0.0f || v < 0.0f || w < 0.0f) && (u > 0.0f || v > 0.0f || w > 0.0f)) return false;
     const float det = u + v + w;  // weights of one sign, each in [2^-100, 2^100]: no overflow, no zero
     const float az = ray.scale_z * a[ray.kz], bz = ray.scale_z * b[ray.kz], cz = ray.scale_z * c[ray.kz];
@@ -171,6 +183,20 @@ struct WatertightTest {
     return !(magnitude >= kExactBelow && magnitude <= kExactAbove);  // NaN too
   }
 
+  // The fill rule for a zero edge function on the edge from p to q (sheared
+  // 2D coordinates) of a triangle whose determinant has the sign of
+  // `facing`: the edge, taken in the direction that keeps the triangle on
+  // one fixed side, points up (+y), or left (-x) when horizontal. The
+  // neighbour across the edge has the same edge function negated, bit for
+  // bit, and takes the edge the other way: exactly one of the two owns it;
+  // around a shared corner exactly one triangle of the fan does.
+  static bool owns_edge(float px, float py, float qx, float qy, double facing) {
+    const bool up = facing > 0 ? qy > py : qy < py;
+    const bool horizontal_left = qy == py && (facing > 0 ? qx < px : qx > px);
+    return up || horizontal_left;
+  }
+
+  template <bool kCountOnce>
   static bool intersect_near_edge(const Vec3f& a, const Vec3f& b, const Vec3f& c, float ax, float ay, float bx,
                                   float by, float cx, float cy, float u_float, float v_float, float w_float,
                                   const RayData& ray, float tmin, float tmax, TriangleHit& hit) {
@@ -180,6 +206,11 @@ struct WatertightTest {
     if ((u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0)) return false;
     const double det = u + v + w;
     if (!(det != 0.0)) return false;  // parallel to the plane, or NaN
+    if constexpr (kCountOnce) {
+      if (u == 0.0 && !owns_edge(bx, by, cx, cy, det)) return false;  // u: the edge b -> c
+      if (v == 0.0 && !owns_edge(cx, cy, ax, ay, det)) return false;  // v: c -> a
+      if (w == 0.0 && !owns_edge(ax, ay, bx, by, det)) return false;  // w: a -> b
+    }
     const double scale_z = ray.scale_z;
     const double scaled_t = u * (scale_z * a[ray.kz]) + v * (scale_z * b[ray.kz]) + w * (scale_z * c[ray.kz]);
     const float t = float(scaled_t / det);

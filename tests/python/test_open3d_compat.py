@@ -158,5 +158,12 @@ def test_against_open3d_closest_points():
     points = np.random.default_rng(9).uniform(-2, 2, size=(2000, 3)).astype(np.float32)
     np.testing.assert_allclose(ours.compute_distance(points),
                                theirs.compute_distance(o3d.core.Tensor(points)).numpy(), atol=1e-5)
-    np.testing.assert_allclose(ours.compute_closest_points(points)["points"],
-                               theirs.compute_closest_points(o3d.core.Tensor(points))["points"].numpy(), atol=1e-5)
+    mine = ours.compute_closest_points(points)
+    other = theirs.compute_closest_points(o3d.core.Tensor(points))
+    # The same point (on an edge or a corner, any triangle sharing it may be named), except where two
+    # points of the surface are equally near (query points on the medial surface): another point at the
+    # same distance.
+    same = np.all(np.abs(mine["points"] - other["points"].numpy()) <= 1e-5, axis=1)
+    assert same.mean() > 0.99
+    np.testing.assert_allclose(np.linalg.norm(mine["points"] - points, axis=1),
+                               np.linalg.norm(other["points"].numpy() - points, axis=1), atol=1e-5)
