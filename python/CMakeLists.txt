@@ -39,7 +39,7 @@ pybind11_add_module(rtaccel_python MODULE
 set_target_properties(rtaccel_python PROPERTIES
   OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/rtaccel)
-set(package_sources rtaccel/__init__.py rtaccel/open3d_compat.py)
+set(package_sources rtaccel/__init__.py rtaccel/open3d_compat.py rtaccel/trimesh_compat.py)
 set(copied)
 foreach(source ${package_sources})
   add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/python/${source}

@@ -14,6 +14,7 @@
 
 #include "arrays.hpp"
 #include "rtaccel/accelerator.hpp"
+#include "rtaccel/all_hits.hpp"
 #include "rtaccel/closest_point.hpp"
 #include "rtaccel/gen/scene_generators.hpp"
 
@@ -187,6 +188,59 @@ class ClosestPoints {
   std::unique_ptr<ClosestPointQuery> query_;
 };
 
+class AllHits {
+ public:
+  AllHits(const Mesh& mesh, unsigned threads) {
+    py::gil_scoped_release unlocked;
+    query_ = std::make_unique<AllHitsQuery>(*mesh.mesh, threads);
+  }
+
+  py::array_t<std::uint32_t> count(const py::array& rays) const {
+    std::vector<Ray> storage;
+    const std::span<const Ray> traced = rays_from_array(rays, storage);
+    auto out = new_array<std::uint32_t>(traced.size());
+    {
+      py::gil_scoped_release unlocked;
+      query_->count(traced, std::span<std::uint32_t>(out.mutable_data(), traced.size()));
+    }
+    return out;
+  }
+
+  py::dict hits(const py::array& rays) const {
+    std::vector<Ray> storage;
+    const std::span<const Ray> traced = rays_from_array(rays, storage);
+    std::vector<std::size_t> first;
+    std::vector<SurfaceHit> found;
+    {
+      py::gil_scoped_release unlocked;
+      query_->hits(traced, first, found);
+    }
+    auto ray = new_array<std::uint32_t>(found.size());
+    auto t = new_array<float>(found.size());
+    auto prim = new_array<std::uint32_t>(found.size());
+    auto uv = new_array<float>(found.size(), 2);
+    std::uint32_t *ray_out = ray.mutable_data(), *prim_out = prim.mutable_data();
+    float *t_out = t.mutable_data(), *uv_out = uv.mutable_data();
+    for (std::size_t r = 0; r + 1 < first.size(); ++r)
+      for (std::size_t k = first[r]; k < first[r + 1]; ++k) {
+        ray_out[k] = std::uint32_t(r);
+        t_out[k] = found[k].t;
+        prim_out[k] = found[k].prim;
+        uv_out[2 * k] = found[k].u;
+        uv_out[2 * k + 1] = found[k].v;
+      }
+    py::dict out;
+    out["ray"] = ray;
+    out["t"] = t;
+    out["prim"] = prim;
+    out["uv"] = uv;
+    return out;
+  }
+
+ private:
+  std::unique_ptr<AllHitsQuery> query_;
+};
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -231,6 +285,13 @@ PYBIND11_MODULE(_core, m) {
            "Follows the mesh's moved vertices, keeping the tree; False where a rebuild is needed.")
       .def_property_readonly("can_refit", &Accelerator::can_refit)
       .def("stats", &Accelerator::stats, "Node counts, depth, bytes, SAH cost and build time.");
+
+  py::class_<AllHits>(m, "AllHits", "Every crossing of rays with a mesh, each once (exact at shared edges).")
+      .def(py::init<const Mesh&, unsigned>(), py::arg("mesh"), py::arg("threads") = 0u)
+      .def("count", &AllHits::count, py::arg("rays"), "Crossings of each ray (N, 6) or (N, 8) (uint32 (N,)).")
+      .def("hits", &AllHits::hits, py::arg("rays"),
+           "Every crossing, ray by ray and by t within each: a dict of ray (uint32, the ray's index), t, prim "
+           "and uv.");
 
   py::class_<ClosestPoints>(m, "ClosestPoints", "Nearest surface points of a mesh (a BVH walked best first).")
       .def(py::init<const Mesh&, unsigned>(), py::arg("mesh"), py::arg("threads") = 0u)

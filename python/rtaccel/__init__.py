@@ -1,9 +1,12 @@
 """Ray queries against triangle meshes, on the rtaccel library.
 
 Mesh, Accelerator (closest and any hit over arrays of rays, every structure
-of the library), ClosestPoints (nearest surface points) and an
-Open3D-compatible RaycastingScene. numpy arrays in and out."""
-from ._core import MISS, Accelerator, ClosestPoints, Mesh, accelerator_names
+of the library), AllHits (every crossing once), ClosestPoints (nearest
+surface points), an Open3D-compatible RaycastingScene and a trimesh-style
+RayMeshIntersector. numpy arrays in and out."""
+from ._core import MISS, Accelerator, AllHits, ClosestPoints, Mesh, accelerator_names
 from .open3d_compat import RaycastingScene
+from .trimesh_compat import RayMeshIntersector
 
-__all__ = ["MISS", "Accelerator", "ClosestPoints", "Mesh", "RaycastingScene", "accelerator_names"]
+__all__ = ["MISS", "Accelerator", "AllHits", "ClosestPoints", "Mesh", "RayMeshIntersector", "RaycastingScene",
+           "accelerator_names"]

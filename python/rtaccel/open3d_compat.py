@@ -5,12 +5,14 @@ Inputs are numpy arrays or anything with a .numpy() method (Open3D tensors);
 results are numpy arrays. The geometries of a scene share one structure,
 built at the first query after they change (as Embree builds one BVH over a
 scene's static triangles); ids follow the order of add_triangles.
-count_intersections, compute_signed_distance and compute_occupancy are not
-provided yet: they need an all-hits query that counts each crossing once at
-shared edges."""
+count_intersections counts every crossing once, also where a ray passes
+through an edge or a corner shared by triangles (rtaccel.AllHits), so the
+inside tests of compute_occupancy and compute_signed_distance (the parity
+of the crossings of a ray from the point along +x+y+z, as Open3D's) hold
+on closed meshes."""
 import numpy as np
 
-from ._core import MISS, Accelerator, ClosestPoints, Mesh
+from ._core import MISS, Accelerator, AllHits, ClosestPoints, Mesh
 
 
 def _numpy(value, what):
@@ -76,6 +78,7 @@ class RaycastingScene:
                 "normals": np.nan_to_num(normals).astype(np.float32),
                 "rays": Accelerator(mesh, threads=self._threads),
                 "points": None,
+                "crossings": None,
             }
         return self._built
 
@@ -117,6 +120,38 @@ class RaycastingScene:
         eight[:, 0:3], eight[:, 4:7] = flat[:, 0:3], flat[:, 3:6]
         eight[:, 3], eight[:, 7] = np.float32(tnear), np.float32(tfar)
         return self._scene()["rays"].occluded(eight).reshape(array.shape[:-1])
+
+    def _crossings(self):
+        built = self._scene()
+        if built["crossings"] is None:
+            built["crossings"] = AllHits(built["mesh"], threads=self._threads)
+        return built["crossings"]
+
+    def count_intersections(self, rays, nthreads=0):
+        """Crossings of each ray (..., 6) with the surfaces, t >= 0 (int32)."""
+        del nthreads
+        array = _last_dim(rays, "rays", 6)
+        counts = self._crossings().count(array.reshape(-1, 6))
+        return counts.astype(np.int32).reshape(array.shape[:-1])
+
+    def _inside(self, query_points):
+        array = _last_dim(query_points, "query_points", 3)
+        flat = array.reshape(-1, 3).astype(np.float32)
+        rays = np.hstack([flat, np.ones_like(flat)])
+        return (self._crossings().count(rays) % 2 == 1).reshape(array.shape[:-1])
+
+    def compute_occupancy(self, query_points, nthreads=0, nsamples=1):
+        """1.0 for query points (..., 3) inside the (closed) surfaces, else 0.0
+        (float32): the parity of a ray's crossings. nsamples, Open3D's vote over
+        several ray directions, is not needed: crossings are counted exactly."""
+        del nthreads, nsamples
+        return self._inside(query_points).astype(np.float32)
+
+    def compute_signed_distance(self, query_points, nthreads=0, nsamples=1):
+        """compute_distance, negative inside the (closed) surfaces."""
+        del nthreads, nsamples
+        distance = self.compute_distance(query_points)
+        return np.where(self._inside(query_points), -distance, distance).astype(np.float32)
 
     def _closest(self, query_points):
         array = _last_dim(query_points, "query_points", 3)
