@@ -58,16 +58,16 @@ TrianglePoint closest_on_triangle(Point3 p, Point3 a, Point3 b, Point3 c) {
   return {a + v * ab + w * ac, v, w};
 }
 
-// Squared distance from p to the box (0 inside).
-double box_distance_squared(Point3 p, const bvh::Bvh2Node& node) {
-  const auto axis = [](double x, float lo, float hi) {
-    const double below = double(lo) - x, above = x - double(hi);
-    const double d = std::max({below, above, 0.0});
-    return d * d;
-  };
-  return axis(p.x, node.bounds_min.x, node.bounds_max.x) + axis(p.y, node.bounds_min.y, node.bounds_max.y) +
-         axis(p.z, node.bounds_min.z, node.bounds_max.z);
+// Squared distance from p to the box (0 inside), in float: each term's
+// rounding is far below kPruneMargin, so a box is skipped only when it is
+// farther than the best triangle by more than rounding.
+inline float box_distance_squared(Vec3f p, const bvh::Bvh2Node& node) {
+  const float dx = std::max({node.bounds_min.x - p.x, p.x - node.bounds_max.x, 0.0f});
+  const float dy = std::max({node.bounds_min.y - p.y, p.y - node.bounds_max.y, 0.0f});
+  const float dz = std::max({node.bounds_min.z - p.z, p.z - node.bounds_max.z, 0.0f});
+  return dx * dx + dy * dy + dz * dz;
 }
+constexpr double kPruneMargin = 1.0 + 0x1p-16;
 
 ClosestPoint no_point() {
   ClosestPoint none;
@@ -97,14 +97,14 @@ ClosestPoint ClosestPointQuery::closest(Vec3f query) const {
   // skipped (equal ones are not: a lower index at the same distance wins).
   struct Pending {
     std::uint32_t node;
-    double distance;
+    float distance;
   };
   Pending stack[2 * bvh::kTraversalStackSize + 2];
   int size = 0;
-  stack[size++] = {0, box_distance_squared(p, bvh_.nodes[0])};
+  stack[size++] = {0, box_distance_squared(query, bvh_.nodes[0])};
   while (size > 0) {
     const Pending at = stack[--size];
-    if (at.distance > best) continue;
+    if (double(at.distance) > best * kPruneMargin) continue;
     const bvh::Bvh2Node& node = bvh_.nodes[at.node];
     if (node.is_leaf()) {
       for (std::uint32_t i = node.first_index; i < node.first_index + node.triangle_count; ++i) {
@@ -122,16 +122,15 @@ ClosestPoint ClosestPointQuery::closest(Vec3f query) const {
       continue;
     }
     const std::uint32_t left = node.first_index, right = node.first_index + 1;
-    const double left_distance = box_distance_squared(p, bvh_.nodes[left]);
-    const double right_distance = box_distance_squared(p, bvh_.nodes[right]);
+    const float left_distance = box_distance_squared(query, bvh_.nodes[left]);
+    const float right_distance = box_distance_squared(query, bvh_.nodes[right]);
+    const double limit = best * kPruneMargin;
     // The nearer child last, so that it is taken next.
-    if (left_distance <= right_distance) {
-      if (right_distance <= best) stack[size++] = {right, right_distance};
-      if (left_distance <= best) stack[size++] = {left, left_distance};
-    } else {
-      if (left_distance <= best) stack[size++] = {left, left_distance};
-      if (right_distance <= best) stack[size++] = {right, right_distance};
-    }
+    const bool left_first = left_distance <= right_distance;
+    const Pending near_child = left_first ? Pending{left, left_distance} : Pending{right, right_distance};
+    const Pending far_child = left_first ? Pending{right, right_distance} : Pending{left, left_distance};
+    if (double(far_child.distance) <= limit) stack[size++] = far_child;
+    if (double(near_child.distance) <= limit) stack[size++] = near_child;
   }
   if (!found) return no_point();
   ClosestPoint result;
