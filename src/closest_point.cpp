@@ -92,9 +92,10 @@ ClosestPoint ClosestPointQuery::closest(Vec3f query) const {
   std::uint32_t best_index = 0;
   TrianglePoint best_point{};
   bool found = false;
-  // Best first: the nearer child is walked first and the farther waits on
-  // the stack with its distance; boxes farther than the best triangle are
-  // skipped (equal ones are not: a lower index at the same distance wins).
+  // Nearest first: the nearer child is walked first and the farther waits
+  // on the stack with its distance; boxes farther than the best triangle
+  // (by more than kPruneMargin) are skipped, equal ones not: a lower index
+  // at the same distance wins.
   struct Pending {
     std::uint32_t node;
     float distance;
