@@ -52,6 +52,22 @@ py::dict validation_of(const Mesh& self) {
   return out;
 }
 
+// Each calling thread's buffers between numpy and the library, kept from one
+// call to the next: a fresh buffer of a million rays is thousands of page
+// faults, which on some machines cost as much as tracing them.
+std::vector<Ray>& scratch_rays() {
+  thread_local std::vector<Ray> rays;
+  return rays;
+}
+std::vector<Hit>& scratch_hits() {
+  thread_local std::vector<Hit> hits;
+  return hits;
+}
+std::vector<std::uint8_t>& scratch_flags() {
+  thread_local std::vector<std::uint8_t> flags;
+  return flags;
+}
+
 TriangleTest triangle_test_named(const std::string& name) {
   if (name == "watertight") return TriangleTest::watertight;
   if (name == "moller-trumbore") return TriangleTest::moller_trumbore;
@@ -74,9 +90,10 @@ class Accelerator {
   }
 
   py::dict intersect(const py::array& rays) const {
-    std::vector<Ray> storage;
+    std::vector<Ray>& storage = scratch_rays();
     const std::span<const Ray> traced = rays_from_array(rays, storage);
-    std::vector<Hit> hits(traced.size());
+    std::vector<Hit>& hits = scratch_hits();
+    hits.resize(traced.size());
     {
       py::gil_scoped_release unlocked;
       accel_->intersect(traced, hits);
@@ -101,9 +118,10 @@ class Accelerator {
   }
 
   py::array_t<bool> occluded(const py::array& rays) const {
-    std::vector<Ray> storage;
+    std::vector<Ray>& storage = scratch_rays();
     const std::span<const Ray> traced = rays_from_array(rays, storage);
-    std::vector<std::uint8_t> blocked(traced.size());
+    std::vector<std::uint8_t>& blocked = scratch_flags();
+    blocked.resize(traced.size());
     {
       py::gil_scoped_release unlocked;
       accel_->occluded(traced, blocked);
@@ -196,7 +214,7 @@ class AllHits {
   }
 
   py::array_t<std::uint32_t> count(const py::array& rays) const {
-    std::vector<Ray> storage;
+    std::vector<Ray>& storage = scratch_rays();
     const std::span<const Ray> traced = rays_from_array(rays, storage);
     auto out = new_array<std::uint32_t>(traced.size());
     {
@@ -207,7 +225,7 @@ class AllHits {
   }
 
   py::dict hits(const py::array& rays) const {
-    std::vector<Ray> storage;
+    std::vector<Ray>& storage = scratch_rays();
     const std::span<const Ray> traced = rays_from_array(rays, storage);
     std::vector<std::size_t> first;
     std::vector<SurfaceHit> found;

@@ -76,6 +76,7 @@ class RaycastingScene:
                 "first_triangle": first_triangle,
                 "geometry_of": np.repeat(np.arange(len(counts), dtype=np.uint32), counts),
                 "normals": np.nan_to_num(normals).astype(np.float32),
+                "normals_or_zero": np.vstack([np.nan_to_num(normals), np.zeros((1, 3))]).astype(np.float32),
                 "rays": Accelerator(mesh, threads=self._threads),
                 "points": None,
                 "crossings": None,
@@ -85,6 +86,9 @@ class RaycastingScene:
     def _ids(self, built, prim):
         """(geometry_ids, primitive_ids) of merged triangle indices, INVALID_ID where none."""
         found = prim != MISS
+        if len(self._geometries) == 1:
+            # One geometry: its triangles are the merged ones, MISS is INVALID_ID.
+            return np.where(found, np.uint32(0), np.uint32(self.INVALID_ID)), prim, found
         geometry = np.full(prim.shape, self.INVALID_ID, dtype=np.uint32)
         local = np.full(prim.shape, self.INVALID_ID, dtype=np.uint32)
         geometry[found] = built["geometry_of"][prim[found]]
@@ -100,9 +104,9 @@ class RaycastingScene:
         built = self._scene()
         hits = built["rays"].intersect(array.reshape(-1, 6))
         geometry, local, found = self._ids(built, hits["prim"])
-        normals = np.zeros((len(found), 3), dtype=np.float32)
-        normals[found] = built["normals"][hits["prim"][found]]
-        uvs = np.where(found[:, None], hits["uv"], np.float32(0))
+        # Misses read the appended zero normal; their uv is already 0.
+        normals = built["normals_or_zero"][np.minimum(hits["prim"], len(built["normals"]))]
+        uvs = hits["uv"]
         return {
             "t_hit": hits["t"].reshape(shape),
             "geometry_ids": geometry.reshape(shape),
