@@ -73,7 +73,7 @@ struct AccelStats {
   double mean_leaf_triangles = 0;
   std::size_t max_leaf_triangles = 0;
   std::size_t node_bytes = 0;
-  std::size_t index_bytes = 0;     // maps from leaf order back to mesh triangle index
+  std::size_t index_bytes = 0;     // maps from leaf order back to mesh triangle index (wide BVHs: and their node list)
   std::size_t triangle_bytes = 0;  // precomputed triangle data for the intersection test
   // Compact structures read the mesh's vertices: this is their own copy of
   // its positions and indices (make_accelerator copies; 0 when they share

@@ -140,6 +140,8 @@ std::unique_ptr<Accelerator> wide_accelerator(WideBvh<Width> bvh, std::size_t me
     stats.index_bytes = bvh.pack_count * sizeof(TrianglePack::id);
     stats.triangle_bytes = bvh.pack_count * (sizeof(TrianglePack) - sizeof(TrianglePack::id));
   }
+  // The list of the nodes' blocks (statistics, refit, saving) is the tree's too.
+  stats.index_bytes += bvh.node_blocks.size() * sizeof(std::uint32_t);
   stats.sah_cost = wide_sah_cost(bvh, options.sah_traversal_cost, options.sah_triangle_cost);
   stats.sah_traversal_cost = options.sah_traversal_cost;
   stats.sah_triangle_cost = options.sah_triangle_cost;

@@ -102,7 +102,7 @@ TEST(CompactBvh, SharesTheCallersMeshAndKeepsItAlive) {
   // half a block free after each node's leaves (they share blocks).
   EXPECT_GE(stats.index_bytes, 20000u * 4);
   const std::size_t inner = stats.nodes - stats.leaves;
-  EXPECT_LE(stats.index_bytes, 16 * (stats.leaves + 20000 / 4 + inner));
+  EXPECT_LE(stats.index_bytes, 16 * (stats.leaves + 20000 / 4 + inner) + 4 * inner);  // and the node list
   const AccelStats full = test::build(copy, "bvh8")->stats();
   EXPECT_LT(stats.total_bytes() * 2, full.total_bytes()) << "compact " << stats.total_bytes() << " vs "
                                                          << full.total_bytes();

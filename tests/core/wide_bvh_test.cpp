@@ -258,8 +258,9 @@ TEST(WideKernelOptions, StatsDescribeTheLayout) {
     EXPECT_EQ(stats.bytes_per_node, node_bytes) << name;
     EXPECT_EQ(stats.node_bytes, (stats.nodes - stats.leaves) * node_bytes) << name;  // nodes counts leaves too
     EXPECT_EQ(stats.valid_triangles, 2000u) << name;
-    // 144 bytes of vertices and 16 of ids per pack of four.
-    EXPECT_EQ(stats.triangle_bytes / 144, stats.index_bytes / 16) << name;
+    // 144 bytes of vertices and 16 of ids per pack of four; 4 bytes per node in the node list.
+    const std::size_t inner = stats.nodes - stats.leaves;
+    EXPECT_EQ(stats.triangle_bytes / 144 * 16 + inner * 4, stats.index_bytes) << name;
     EXPECT_GE(stats.triangle_bytes / 144 * 4, 2000u) << name;
     EXPECT_GT(stats.sah_cost, 0.0) << name;
     EXPECT_FALSE(stats.simd.empty()) << name;
