@@ -38,6 +38,8 @@ add_library(rtaccel_bench STATIC
   # The tables and report.md, rendered from the JSON.
   terminal_tables.cpp
   report.cpp
+  html_report.cpp
+  svg_chart.cpp
   animation_tables.cpp
   findings.cpp
   scene_tables.cpp

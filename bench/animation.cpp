@@ -53,6 +53,8 @@ std::vector<double> running_mean(const std::vector<double>& values, std::size_t 
 // running means over about a tenth of the frames: one frame's few
 // milliseconds of tracing on a shared machine swing by half, while the
 // trend across frames is what the chart is for (bench.json has every frame).
+}  // namespace
+
 LineChart motion_chart(const Json& motion) {
   LineChart chart;
   chart.title = motion["motion"].get<std::string>() + " of " + scene_file_name(motion["mesh"].get<std::string>()) +
@@ -74,6 +76,9 @@ LineChart motion_chart(const Json& motion) {
   }
   return chart;
 }
+
+namespace {
+
 
 Json config_json(const AnimationConfig& animation, const std::string& mesh, const std::vector<std::string>& forest) {
   Json json;

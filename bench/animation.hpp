@@ -8,6 +8,7 @@
 #include <string>
 
 #include "bench/bench.hpp"
+#include "bench/line_chart.hpp"
 #include "bench/progress.hpp"
 
 namespace rtaccel::bench {
@@ -27,6 +28,10 @@ std::string animation_mesh(const AnimationConfig& animation, const std::filesyst
 
 // bench.json's "animation": "config", "motions" (one entry per motion, its
 // chart under images_dir when that is not empty) and "forest".
+// A motion's entry of bench.json as a chart: Mrays/s per frame, one line
+// per mode (a running mean over about a tenth of the frames).
+LineChart motion_chart(const Json& motion);
+
 Json run_animation(const BenchConfig& config, bool embree, const std::filesystem::path& mesh_dir,
                    const std::filesystem::path& images_dir, Progress& progress);
 

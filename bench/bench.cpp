@@ -15,6 +15,7 @@
 #include "bench/bench.hpp"
 #include "bench/clock.hpp"
 #include "bench/builder_run.hpp"
+#include "bench/html_report.hpp"
 #include "bench/embree_tracer.hpp"
 #include "bench/goal_run.hpp"
 #include "bench/json_fields.hpp"
@@ -167,6 +168,7 @@ Json run_bench(const BenchConfig& config) {
   if (config.write_files) {
     write_text(config.out_dir / "bench.json", result.dump(2) + "\n");
     write_text(config.out_dir / "report.md", format_report(result));
+    write_text(config.out_dir / "report.html", format_html_report(result, config.out_dir));
   }
   return result;
 }

@@ -97,6 +97,8 @@ Contender embree_contender(const TriangleMesh& mesh, const std::string& quality)
   return contender;
 }
 
+}  // namespace
+
 LineChart pareto_chart(const Json& entry) {
   LineChart chart;
   const unsigned threads = entry["trace_threads"].get<unsigned>();
@@ -127,6 +129,9 @@ LineChart pareto_chart(const Json& entry) {
   chart.y_max = y_max * 1.15;
   return chart;
 }
+
+namespace {
+
 
 }  // namespace
 

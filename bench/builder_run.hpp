@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "bench/bench.hpp"
+#include "bench/line_chart.hpp"
 #include "rtaccel/mesh.hpp"
 
 namespace rtaccel::bench {
@@ -20,6 +21,8 @@ Json run_builders(const std::string& name, const TriangleMesh& mesh, const Bench
 
 // The section as terminal text, and as report.md's Markdown.
 std::string builders_text(const Json& builders);
+// A scene's entry as a chart: build time against trace time per contender.
+LineChart pareto_chart(const Json& entry);
 std::string builders_markdown(const Json& builders);
 
 }  // namespace rtaccel::bench

@@ -7,8 +7,9 @@
 #
 # Optional packages (clang and its runtime, for the fuzz targets; Embree's
 # embree_verify and tutorials, for the compat library's checks; Open3D, the
-# Python tests' oracle for distances) never make the script fail: a failure
-# to install them is reported and ignored.
+# Python tests' oracle for distances; chromium, whose headless screenshot
+# checks report.html) never make the script fail: a failure to install them
+# is reported and ignored.
 set -euo pipefail
 
 required=(
@@ -17,7 +18,7 @@ required=(
   libgtest-dev libbenchmark-dev libembree-dev
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
 )
-optional=(clang libclang-rt-14-dev embree-tools python3-open3d)
+optional=(clang libclang-rt-14-dev embree-tools python3-open3d chromium)
 
 is_installed() {
   [[ "$(dpkg-query -W -f='${db:Status-Status}' "$1" 2>/dev/null)" == installed ]]

@@ -11,6 +11,7 @@ add_executable(rtaccel_bench_tests
   embree_forms_test.cpp
   goal_test.cpp
   builders_test.cpp
+  html_report_test.cpp
 )
 target_link_libraries(rtaccel_bench_tests PRIVATE rtaccel_bench rtaccel_render rtaccel_io GTest::gtest_main)
 # The end-to-end cases run the rtaccel binary.

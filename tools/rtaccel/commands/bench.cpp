@@ -59,7 +59,8 @@ int run_bench_command(BenchArgs& args) {
   const bench::Json result = bench::run_bench(config);
   std::cout << bench::format_table(result);
   std::cout << "wrote " << (config.out_dir / "bench.json").string() << ", " << (config.out_dir / "report.md").string()
-            << " and the pictures in " << (config.out_dir / "images").string() << '\n';
+            << ", " << (config.out_dir / "report.html").string() << " and the pictures in "
+            << (config.out_dir / "images").string() << '\n';
   return kExitOk;
 }
 
