@@ -164,8 +164,16 @@ std::string format_html_report(const Json& result, const std::filesystem::path& 
   }
   if (has_goal(result)) out << "<h2>Goal table: bvh8 against Embree at its best</h2>" << html_table(goal_table(result, false));
 
+  // Contents, and an anchor per section.
+  out << "<p>Sections:";
+  for (std::size_t s = 0; s < result["scenes"].size(); ++s)
+    out << " <a href=\"#scene-" << s << "\">" << html_escape(result["scenes"][s]["name"].get<std::string>()) << "</a>";
+  if (result.contains("builders")) out << " <a href=\"#builders\">builders</a>";
+  if (result.contains("animation")) out << " <a href=\"#animation\">animation</a>";
+  out << "</p>";
+  std::size_t scene_index = 0;
   for (const Json& scene : result["scenes"]) {
-    out << "<h2>" << html_escape(scene["spec"].get<std::string>()) << "</h2><p>"
+    out << "<h2 id=\"scene-" << scene_index++ << "\">" << html_escape(scene["spec"].get<std::string>()) << "</h2><p>"
         << html_escape(scene_heading(result, scene)) << ".</p>";
     out << throughput_chart(scene, kinds) << build_against_trace_chart(scene, kinds) << bytes_chart(scene);
     out << "<h3>Structures</h3>" << html_table(structure_table(scene));
@@ -175,11 +183,11 @@ std::string format_html_report(const Json& result, const std::filesystem::path& 
       out << embedded_png(out_dir, entry.value("heatmap_image", Json()), display_name(entry) + " heat map");
   }
   if (result.contains("builders")) {
-    out << "<h2>Builders</h2>";
+    out << "<h2 id=\"builders\">Builders</h2>";
     for (const Json& entry : result["builders"]) out << svg_line_chart(pareto_chart(entry));
   }
   if (result.contains("animation") && result["animation"].contains("motions")) {
-    out << "<h2>Animation</h2>";
+    out << "<h2 id=\"animation\">Animation</h2>";
     for (const Json& motion : result["animation"]["motions"]) {
       out << svg_line_chart(motion_chart(motion)) << html_table(motion_table(motion));
     }

@@ -74,6 +74,9 @@ TEST_F(HtmlReport, StandsAloneWithEveryChartAndPicture) {
   EXPECT_EQ(occurrences(html, "<script"), 0u);
   // Nothing fetched: no source or link outside the page (the SVG namespace is a name, not a fetch).
   EXPECT_FALSE(std::regex_search(html, std::regex(R"((src|href)\s*=\s*"(https?:|//|file:))")));
+  // Links only to its own sections.
+  for (std::size_t at = html.find("href=\""); at != std::string::npos; at = html.find("href=\"", at + 1))
+    EXPECT_EQ(html[at + 6], '#') << html.substr(at, 40);
   // Per scene: throughput, build against trace, bytes; one Pareto chart per builders entry.
   EXPECT_EQ(occurrences(html, "<svg"), 2u * 3u + 2u);
   // Per scene: the shaded picture and a heat map per structure but naive (the bench draws none for it).
