@@ -1,7 +1,7 @@
-// The Python module `rtaccel._core` (re-exported by the package rtaccel): meshes from numpy arrays or files, every
-// accelerator of the library with its options, closest-hit and any-hit
-// queries over arrays of rays (the GIL released while they run), refit and
-// statistics. Errors are Python exceptions carrying the library's message:
+// The Python module `rtaccel._core` (re-exported by the package rtaccel):
+// meshes from numpy arrays or files, every accelerator of the library with
+// its options, closest-hit, any-hit, all-hits and closest-point queries over
+// numpy arrays (the GIL released while they run), refit and statistics. Errors are Python exceptions carrying the library's message:
 // ValueError for bad input and options, RuntimeError for files that cannot
 // be read.
 #include <pybind11/numpy.h>
@@ -30,7 +30,11 @@ struct Mesh {
 
 py::array_t<float> vertices_of(const Mesh& self) {
   auto out = new_array<float>(self.mesh->positions.size(), 3);
-  std::copy_n(&self.mesh->positions.data()->x, self.mesh->positions.size() * 3, out.mutable_data());
+  float* to = out.mutable_data();
+  for (const Vec3f& p : self.mesh->positions) {
+    to[0] = p.x, to[1] = p.y, to[2] = p.z;
+    to += 3;
+  }
   return out;
 }
 
