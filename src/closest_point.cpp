@@ -143,12 +143,59 @@ ClosestPoint ClosestPointQuery::closest(Vec3f query) const {
   return result;
 }
 
+namespace {
+
+// Ten bits of x spread to every third bit.
+std::uint32_t spread_bits(std::uint32_t x) {
+  x &= 1023u;
+  x = (x | (x << 16)) & 0x030000FFu;
+  x = (x | (x << 8)) & 0x0300F00Fu;
+  x = (x | (x << 4)) & 0x030C30C3u;
+  x = (x | (x << 2)) & 0x09249249u;
+  return x;
+}
+
+// A 30-bit Morton code of p in the box (clamped to it; 0 for a non-finite p).
+std::uint32_t morton_code(Vec3f p, const Aabb& box) {
+  std::uint32_t code = 0;
+  for (int axis = 0; axis < 3; ++axis) {
+    const float extent = box.max[axis] - box.min[axis];
+    const float unit = extent > 0 ? (p[axis] - box.min[axis]) / extent : 0.0f;
+    const float cell = std::clamp(unit, 0.0f, 1.0f) * 1023.0f;  // NaN clamps to NaN: the test below
+    code |= spread_bits(cell >= 0.0f ? std::uint32_t(cell) : 0u) << (2 - axis);
+  }
+  return code;
+}
+
+}  // namespace
+
 void ClosestPointQuery::closest(std::span<const Vec3f> points, std::span<ClosestPoint> out) const {
   if (points.size() != out.size())
     throw std::invalid_argument("closest points: " + std::to_string(points.size()) + " points but " +
                                 std::to_string(out.size()) + " results");
+  // Large batches in the order of a Morton curve through the tree's box:
+  // neighbouring queries walk the same nodes while they are in cache
+  // (armadillo, 200k points uniform in its box: 1.2-1.4x the rate in the
+  // caller's order). Each answer is its point's alone, so the order changes
+  // nothing else.
+  constexpr std::size_t kOrderedBatch = 4096;
+  if (points.size() < kOrderedBatch || points.size() > 0xFFFFFFFFu || bvh_.nodes.empty()) {
+    detail::for_each_ray_parallel(threads_, points.size(), [&](std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) out[i] = closest(points[i]);
+    });
+    return;
+  }
+  const Aabb box = bvh_.nodes[0].bounds();
+  std::vector<std::uint64_t> order(points.size());  // code << 32 | index
   detail::for_each_ray_parallel(threads_, points.size(), [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) out[i] = closest(points[i]);
+    for (std::size_t i = begin; i < end; ++i) order[i] = std::uint64_t(morton_code(points[i], box)) << 32 | i;
+  });
+  std::sort(order.begin(), order.end());
+  detail::for_each_ray_parallel(threads_, points.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t k = begin; k < end; ++k) {
+      const auto i = static_cast<std::uint32_t>(order[k]);  // the index below the code
+      out[i] = closest(points[i]);
+    }
   });
 }
 

@@ -31,8 +31,9 @@ class ClosestPointQuery {
   // lowest index. A NaN or infinite query point, or a mesh without valid
   // triangles, gives prim = kInvalidPrim, distance +inf and point NaN.
   ClosestPoint closest(Vec3f point) const;
-  // closest() of each point, spread over the threads; out.size() must equal
-  // points.size().
+  // closest() of each point, spread over the threads (a large batch is
+  // taken in the order of a Morton curve through the mesh, for the cache);
+  // out.size() must equal points.size().
   void closest(std::span<const Vec3f> points, std::span<ClosestPoint> out) const;
 
   std::size_t triangle_count() const { return bvh_.triangles.size(); }

@@ -123,6 +123,25 @@ TEST(ClosestPoint, TiesGoToTheLowestTriangleAndThreadsDoNotMatter) {
   }
 }
 
+TEST(ClosestPoint, LargeBatchesAnswerAsOnePointAtATime) {
+  // Past the batch size that is taken in Morton order; NaN and far points among them.
+  const TriangleMesh mesh = gen::displaced_sphere(12);
+  std::vector<Vec3f> points = query_points(mesh.bounds(), 9000, 21);
+  points[17] = {std::numeric_limits<float>::quiet_NaN(), 0, 0};
+  points[18] = {1e30f, -1e30f, 0};
+  const ClosestPointQuery query(mesh, 2);
+  std::vector<ClosestPoint> batch(points.size());
+  query.closest(points, batch);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const ClosestPoint one = query.closest(points[i]);
+    ASSERT_EQ(batch[i].prim, one.prim) << "point " << i;
+    ASSERT_EQ(batch[i].distance, one.distance) << "point " << i;
+    ASSERT_EQ(batch[i].u, one.u) << "point " << i;
+  }
+  EXPECT_EQ(batch[17].prim, kInvalidPrim);
+  EXPECT_NE(batch[18].prim, kInvalidPrim);
+}
+
 TEST(ClosestPoint, NonFiniteQueriesInvalidTrianglesAndEmptyMeshes) {
   TriangleMesh mesh = test::make_cube(0, 1);
   const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
