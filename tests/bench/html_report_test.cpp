@@ -9,7 +9,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 
@@ -72,11 +71,12 @@ TEST_F(HtmlReport, StandsAloneWithEveryChartAndPicture) {
   ASSERT_FALSE(html.empty());
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
   EXPECT_EQ(occurrences(html, "<script"), 0u);
-  // Nothing fetched: no source or link outside the page (the SVG namespace is a name, not a fetch).
-  EXPECT_FALSE(std::regex_search(html, std::regex(R"((src|href)\s*=\s*"(https?:|//|file:))")));
-  // Links only to its own sections.
-  for (std::size_t at = html.find("href=\""); at != std::string::npos; at = html.find("href=\"", at + 1))
-    EXPECT_EQ(html[at + 6], '#') << html.substr(at, 40);
+  // Nothing fetched: every source is inline data, every link one of its own
+  // sections (the SVG namespace is a name, not a fetch).
+  for (std::size_t at = html.find("src="); at != std::string::npos; at = html.find("src=", at + 1))
+    EXPECT_EQ(html.compare(at, 10, "src=\"data:"), 0) << html.substr(at, 40);
+  for (std::size_t at = html.find("href="); at != std::string::npos; at = html.find("href=", at + 1))
+    EXPECT_EQ(html.compare(at, 7, "href=\"#"), 0) << html.substr(at, 40);
   // Per scene: throughput, build against trace, bytes; one Pareto chart per builders entry.
   EXPECT_EQ(occurrences(html, "<svg"), 2u * 3u + 2u);
   // Per scene: the shaded picture and a heat map per structure but naive (the bench draws none for it).
