@@ -8,6 +8,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -72,6 +73,26 @@ std::vector<std::uint8_t>& scratch_flags() {
   return flags;
 }
 
+// out[name]: one value per record (columns 0), or `columns` per record, from
+// value(record, column).
+template <class T, class Record, class Value>
+void put_array(py::dict& out, const char* name, const std::vector<Record>& records, std::size_t columns,
+               Value&& value) {
+  auto array = new_array<T>(records.size(), columns);
+  T* to = array.mutable_data();
+  const std::size_t width = std::max<std::size_t>(columns, 1);
+  for (const Record& record : records)
+    for (std::size_t c = 0; c < width; ++c) *to++ = value(record, c);
+  out[name] = array;
+}
+
+// The prim and uv arrays of hits or closest points.
+template <class Record>
+void put_prim_and_uv(py::dict& out, const std::vector<Record>& records) {
+  put_array<std::uint32_t>(out, "prim", records, 0, [](const Record& r, std::size_t) { return r.prim; });
+  put_array<float>(out, "uv", records, 2, [](const Record& r, std::size_t c) { return c == 0 ? r.u : r.v; });
+}
+
 TriangleTest triangle_test_named(const std::string& name) {
   if (name == "watertight") return TriangleTest::watertight;
   if (name == "moller-trumbore") return TriangleTest::moller_trumbore;
@@ -102,22 +123,9 @@ class Accelerator {
       py::gil_scoped_release unlocked;
       accel_->intersect(traced, hits);
     }
-    auto t = new_array<float>(hits.size());
-    auto prim = new_array<std::uint32_t>(hits.size());
-    auto uv = new_array<float>(hits.size(), 2);
-    float* t_out = t.mutable_data();
-    std::uint32_t* prim_out = prim.mutable_data();
-    float* uv_out = uv.mutable_data();
-    for (std::size_t i = 0; i < hits.size(); ++i) {
-      t_out[i] = hits[i].t;
-      prim_out[i] = hits[i].prim;
-      uv_out[2 * i] = hits[i].u;
-      uv_out[2 * i + 1] = hits[i].v;
-    }
     py::dict out;
-    out["t"] = t;
-    out["prim"] = prim;
-    out["uv"] = uv;
+    put_array<float>(out, "t", hits, 0, [](const Hit& hit, std::size_t) { return hit.t; });
+    put_prim_and_uv(out, hits);
     return out;
   }
 
@@ -183,26 +191,10 @@ class ClosestPoints {
       py::gil_scoped_release unlocked;
       query_->closest(queries, found);
     }
-    auto where = new_array<float>(found.size(), 3);
-    auto distance = new_array<float>(found.size());
-    auto prim = new_array<std::uint32_t>(found.size());
-    auto uv = new_array<float>(found.size(), 2);
-    float *where_out = where.mutable_data(), *distance_out = distance.mutable_data(), *uv_out = uv.mutable_data();
-    std::uint32_t* prim_out = prim.mutable_data();
-    for (std::size_t i = 0; i < found.size(); ++i) {
-      where_out[3 * i] = found[i].point.x;
-      where_out[3 * i + 1] = found[i].point.y;
-      where_out[3 * i + 2] = found[i].point.z;
-      distance_out[i] = found[i].distance;
-      prim_out[i] = found[i].prim;
-      uv_out[2 * i] = found[i].u;
-      uv_out[2 * i + 1] = found[i].v;
-    }
     py::dict out;
-    out["points"] = where;
-    out["distance"] = distance;
-    out["prim"] = prim;
-    out["uv"] = uv;
+    put_array<float>(out, "points", found, 3, [](const ClosestPoint& p, std::size_t c) { return p.point[int(c)]; });
+    put_array<float>(out, "distance", found, 0, [](const ClosestPoint& p, std::size_t) { return p.distance; });
+    put_prim_and_uv(out, found);
     return out;
   }
 
@@ -237,25 +229,14 @@ class AllHits {
       py::gil_scoped_release unlocked;
       query_->hits(traced, first, found);
     }
-    auto ray = new_array<std::uint32_t>(found.size());
-    auto t = new_array<float>(found.size());
-    auto prim = new_array<std::uint32_t>(found.size());
-    auto uv = new_array<float>(found.size(), 2);
-    std::uint32_t *ray_out = ray.mutable_data(), *prim_out = prim.mutable_data();
-    float *t_out = t.mutable_data(), *uv_out = uv.mutable_data();
-    for (std::size_t r = 0; r + 1 < first.size(); ++r)
-      for (std::size_t k = first[r]; k < first[r + 1]; ++k) {
-        ray_out[k] = std::uint32_t(r);
-        t_out[k] = found[k].t;
-        prim_out[k] = found[k].prim;
-        uv_out[2 * k] = found[k].u;
-        uv_out[2 * k + 1] = found[k].v;
-      }
     py::dict out;
+    auto ray = new_array<std::uint32_t>(found.size());
+    std::uint32_t* ray_out = ray.mutable_data();
+    for (std::size_t r = 0; r + 1 < first.size(); ++r)
+      std::fill(ray_out + first[r], ray_out + first[r + 1], std::uint32_t(r));
     out["ray"] = ray;
-    out["t"] = t;
-    out["prim"] = prim;
-    out["uv"] = uv;
+    put_array<float>(out, "t", found, 0, [](const SurfaceHit& hit, std::size_t) { return hit.t; });
+    put_prim_and_uv(out, found);
     return out;
   }
 

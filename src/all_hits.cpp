@@ -1,7 +1,6 @@
 #include "rtaccel/all_hits.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -11,6 +10,13 @@
 #include "rtaccel/triangle.hpp"
 
 namespace rtaccel {
+
+namespace {
+
+// A ray's crossings in order: by t, then triangle index.
+bool nearer(const SurfaceHit& x, const SurfaceHit& y) { return x.t < y.t || (x.t == y.t && x.prim < y.prim); }
+
+}  // namespace
 
 AllHitsQuery::AllHitsQuery(const TriangleMesh& mesh, unsigned threads) : threads_(threads) {
   BuildOptions options;
@@ -38,9 +44,7 @@ void AllHitsQuery::walk(const Ray& input, Visit&& visit) const {
 void AllHitsQuery::hits(const Ray& ray, std::vector<SurfaceHit>& out) const {
   const std::size_t start = out.size();
   walk(ray, [&](const SurfaceHit& hit) { out.push_back(hit); });
-  std::sort(out.begin() + std::ptrdiff_t(start), out.end(), [](const SurfaceHit& x, const SurfaceHit& y) {
-    return x.t < y.t || (x.t == y.t && x.prim < y.prim);
-  });
+  std::sort(out.begin() + std::ptrdiff_t(start), out.end(), nearer);
 }
 
 std::uint32_t AllHitsQuery::count(const Ray& ray) const {
@@ -71,8 +75,7 @@ void AllHitsQuery::hits(std::span<const Ray> rays, std::vector<std::size_t>& fir
     for (std::size_t i = begin; i < end; ++i) {
       std::size_t at = first[i];
       walk(rays[i], [&](const SurfaceHit& hit) { out[at++] = hit; });
-      std::sort(out.begin() + std::ptrdiff_t(first[i]), out.begin() + std::ptrdiff_t(at),
-                [](const SurfaceHit& x, const SurfaceHit& y) { return x.t < y.t || (x.t == y.t && x.prim < y.prim); });
+      std::sort(out.begin() + std::ptrdiff_t(first[i]), out.begin() + std::ptrdiff_t(at), nearer);
     }
   });
 }
