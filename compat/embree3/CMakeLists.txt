@@ -21,6 +21,7 @@ add_library(rtaccel_embree3 SHARED
   ray_queries.cpp
   ray_streams.cpp
   interpolate.cpp
+  point_queries.cpp
   unsupported.cpp
 )
 target_include_directories(rtaccel_embree3 SYSTEM PRIVATE ${RTACCEL_EMBREE3_INCLUDE_DIR})

@@ -49,6 +49,7 @@ struct Geometry final : RefCounted {
   void* user_data = nullptr;
   RTCFilterFunctionN intersect_filter = nullptr;
   RTCFilterFunctionN occluded_filter = nullptr;
+  RTCPointQueryFunction point_query_function = nullptr;
   std::atomic<bool> enabled{true};
 
   // User geometry (rtcSetGeometryUserPrimitiveCount and the three callbacks).

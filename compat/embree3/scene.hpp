@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "geometry.hpp"
+#include "point_query.hpp"
 #include "ref_counted.hpp"
 #include "rtaccel/scene.hpp"
 #include "transform.hpp"
@@ -76,6 +77,7 @@ struct SceneAccel {
   bool filters_closest = false, filters_any = false;
   bool context_filter = false;  // RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION
   std::ptrdiff_t bytes = 0;     // reported to the memory monitor
+  PointQueries point_queries;   // every enabled geometry, by attachment order
 
   // The geometry a core hit names (through its instance, or this scene's
   // own); info is null for none.

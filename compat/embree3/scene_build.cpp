@@ -70,13 +70,6 @@ const SceneAccel* instanceable(const Geometry& g) {
 
 namespace {
 
-Transform3x4 to_transform(const Affine3& a) {
-  Transform3x4 t;
-  for (int row = 0; row < 3; ++row)
-    for (int column = 0; column < 4; ++column) t.m[row * 4 + column] = a.m[row][column];
-  return t;
-}
-
 SceneOptions core_options(const Scene& scene) {
   SceneOptions options;
   options.build.accel = "bvh8";
@@ -97,7 +90,7 @@ std::uint32_t add_to_core(rtaccel::Scene& core, const Geometry& g, unsigned embr
   if (g.type == RTC_GEOMETRY_TYPE_INSTANCE) {
     if (!instanceable(g)) return kInvalidId;
     try {
-      return core.add_instance(g.instanced_scene->accel->core, to_transform(g.local_to_world), g.mask, embree_id);
+      return core.add_instance(g.instanced_scene->accel->core, to_core_transform(g.local_to_world), g.mask, embree_id);
     } catch (const SceneError&) {
       return kInvalidId;  // a singular or non-finite transform: Embree's rays would hit nothing through it
     }
@@ -154,7 +147,7 @@ void sync_slot(rtaccel::Scene& core, CoreSlot& slot, const Geometry* g, unsigned
         slot.core_id = add_to_core(core, *g, embree_id);
       }
     }
-    if (g->type == RTC_GEOMETRY_TYPE_INSTANCE) core.set_transform(slot.core_id, to_transform(g->local_to_world));
+    if (g->type == RTC_GEOMETRY_TYPE_INSTANCE) core.set_transform(slot.core_id, to_core_transform(g->local_to_world));
   } else {
     if (slot.core_id != kInvalidId) core.remove(slot.core_id);
     // A disabled mesh gets no structure until it is enabled.
@@ -311,6 +304,12 @@ std::shared_ptr<const SceneAccel> commit_core_scene(Scene& scene) {
     accel->filters_closest = accel->filters_closest || accel->instanced[id]->filters_closest;
     accel->filters_any = accel->filters_any || accel->instanced[id]->filters_any;
     accel->has_user_geometry = accel->has_user_geometry || accel->instanced[id]->has_user_geometry;
+  }
+  for (std::size_t id = 0; id < scene.geometries.size(); ++id) {
+    const Geometry* g = scene.geometries[id].get();
+    PointQueryGeometry point_geometry;
+    if (g && g->enabled && make_point_query_geometry(*g, static_cast<unsigned>(id), point_geometry))
+      accel->point_queries.geometries.push_back(std::move(point_geometry));
   }
   const auto bytes = static_cast<std::ptrdiff_t>(core.stats().bytes);
   scene.device->memory_changed(bytes);

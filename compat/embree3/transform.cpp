@@ -7,6 +7,13 @@
 
 namespace rtaccel::embree3 {
 
+Transform3x4 to_core_transform(const Affine3& a) {
+  Transform3x4 t;
+  for (int row = 0; row < 3; ++row)
+    for (int column = 0; column < 4; ++column) t.m[row * 4 + column] = a.m[row][column];
+  return t;
+}
+
 Affine3 read_transform(RTCFormat format, const void* data) {
   if (data == nullptr) fail(RTC_ERROR_INVALID_ARGUMENT, "transform: NULL matrix");
   const float* f = static_cast<const float*>(data);

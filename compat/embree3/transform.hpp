@@ -5,6 +5,7 @@
 #include <embree3/rtcore.h>
 
 #include "rtaccel/geometry.hpp"
+#include "rtaccel/scene.hpp"
 
 namespace rtaccel::embree3 {
 
@@ -22,6 +23,9 @@ struct Affine3 {
             m[2][0] * x.x + m[2][1] * x.y + m[2][2] * x.z};
   }
 };
+
+// The same map as the core's row-major 3x4.
+Transform3x4 to_core_transform(const Affine3& a);
 
 // Throws INVALID_OPERATION (as Embree does) for a format that is not one of Embree's three
 // transform formats (3x4 row major, 3x4 column major, 4x4 column major).

@@ -84,25 +84,6 @@ RTC_API unsigned int rtcGetGeometryOppositeHalfEdge(RTCGeometry g, unsigned int,
   return RTC_INVALID_GEOMETRY_ID;
 }
 
-// Point queries.
-RTC_API void rtcSetGeometryPointQueryFunction(RTCGeometry g, RTCPointQueryFunction) { unsupported_on_geometry(g, "point queries (rtcSetGeometryPointQueryFunction)"); }
-RTC_API bool rtcPointQuery(RTCScene s, struct RTCPointQuery*, struct RTCPointQueryContext*, RTCPointQueryFunction, void*) {
-  unsupported_on_scene(s, "point queries (rtcPointQuery)");
-  return false;
-}
-RTC_API bool rtcPointQuery4(const int*, RTCScene s, struct RTCPointQuery4*, struct RTCPointQueryContext*, RTCPointQueryFunction, void**) {
-  unsupported_on_scene(s, "point queries (rtcPointQuery4)");
-  return false;
-}
-RTC_API bool rtcPointQuery8(const int*, RTCScene s, struct RTCPointQuery8*, struct RTCPointQueryContext*, RTCPointQueryFunction, void**) {
-  unsupported_on_scene(s, "point queries (rtcPointQuery8)");
-  return false;
-}
-RTC_API bool rtcPointQuery16(const int*, RTCScene s, struct RTCPointQuery16*, struct RTCPointQueryContext*, RTCPointQueryFunction, void**) {
-  unsupported_on_scene(s, "point queries (rtcPointQuery16)");
-  return false;
-}
-
 // Collision detection.
 RTC_API void rtcCollide(RTCScene s, RTCScene, RTCCollideFunc, void*) { unsupported_on_scene(s, "collision detection (rtcCollide)"); }
 

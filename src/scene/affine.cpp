@@ -1,4 +1,4 @@
-#include "affine.hpp"
+#include "rtaccel/affine.hpp"
 
 #include <algorithm>
 #include <cmath>

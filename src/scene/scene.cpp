@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "affine.hpp"
+#include "rtaccel/affine.hpp"
 #include "scene_state.hpp"
 #include "rtaccel/bvh/binned_sah_builder.hpp"
 

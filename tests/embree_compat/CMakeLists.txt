@@ -115,10 +115,16 @@ endforeach()
 # built against real Embree and run on both libraries; the texts must match.
 find_package(embree 3 QUIET)
 if(TARGET embree)
-  add_executable(rtaccel_compat_probe compat_probe.cpp)
-  target_link_libraries(rtaccel_compat_probe PRIVATE embree)
-  rtaccel_set_warnings(rtaccel_compat_probe)
-  rtaccel_compat_test(probe 120
-    ${RTACCEL_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/run_probe.sh
-    ${compat_lib_dir} $<TARGET_FILE:rtaccel_compat_probe> ${compat_work}/probe)
+  function(rtaccel_compat_probe name source)
+    add_executable(rtaccel_compat_${name} ${source})
+    target_link_libraries(rtaccel_compat_${name} PRIVATE embree)
+    rtaccel_set_warnings(rtaccel_compat_${name})
+    rtaccel_compat_test(${name} 120
+      ${RTACCEL_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/run_probe.sh
+      ${compat_lib_dir} $<TARGET_FILE:rtaccel_compat_${name}> ${compat_work}/${name})
+  endfunction()
+  rtaccel_compat_probe(probe compat_probe.cpp)
+  # Point queries: closest points through rtcPointQuery, each answer also
+  # checked against the probe's own brute force.
+  rtaccel_compat_probe(point_query_probe point_query_probe.cpp)
 endif()

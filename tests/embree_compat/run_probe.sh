@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# compat_probe (compat_probe.cpp) on real Embree and on our libembree3: the
-# two printouts must be the same text.
+# A probe program (compat_probe.cpp, point_query_probe.cpp) on real Embree
+# and on our libembree3: the two printouts must be the same text.
 #
 #   run_probe.sh LIBDIR PROBE WORKDIR
 set -euo pipefail
@@ -13,7 +13,7 @@ for which in real ours; do
   on=system
   [[ $which == ours ]] && on="$lib"
   compat_run_on "$on" "$work/$which.trace" "$probe" > "$work/$which.txt" 2> "$work/$which.err" ||
-    { cat "$work/$which.err"; compat_die "compat_probe failed on $which"; }
+    { cat "$work/$which.err"; compat_die "$(basename "$probe") failed on $which"; }
   compat_check_loaded "$on" "$work/$which.trace" | sed "s/^/$which: /"
   [[ ${PIPESTATUS[0]} == 0 ]] || exit 1
 done
