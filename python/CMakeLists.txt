@@ -33,6 +33,7 @@ endif()
 pybind11_add_module(rtaccel_python MODULE
   module.cpp
   arrays.cpp
+  scene_binding.cpp
 )
 # The package build/python/rtaccel: the compiled _core and the pure-Python
 # parts (the Open3D-compatible RaycastingScene), copied at every build.

@@ -27,6 +27,19 @@ bool is_integer(const py::array& array) { return array.dtype().kind() == 'i' || 
 
 }  // namespace
 
+std::vector<Ray>& scratch_rays() {
+  thread_local std::vector<Ray> rays;
+  return rays;
+}
+std::vector<Hit>& scratch_hits() {
+  thread_local std::vector<Hit> hits;
+  return hits;
+}
+std::vector<std::uint8_t>& scratch_flags() {
+  thread_local std::vector<std::uint8_t> flags;
+  return flags;
+}
+
 TriangleMesh mesh_from_arrays(const py::array& vertices, const py::array& triangles) {
   require_rows(vertices, "vertices", 3);
   require_rows(triangles, "triangles", 3);

@@ -6,6 +6,7 @@
 #include <pybind11/pybind11.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -31,12 +32,39 @@ std::span<const Ray> rays_from_array(const py::array& rays, std::vector<Ray>& st
 // Points of shape (N, 3), any real dtype.
 std::vector<Vec3f> points_from_array(const py::array& points);
 
+// Each calling thread's buffers between numpy and the library, kept from one
+// call to the next: a fresh buffer of a million rays is thousands of page
+// faults, which on some machines cost as much as tracing them.
+std::vector<Ray>& scratch_rays();
+std::vector<Hit>& scratch_hits();
+std::vector<std::uint8_t>& scratch_flags();
+
 // A new one-dimensional array of `count` elements, or two-dimensional
 // (count, columns) when columns > 0.
 template <class T>
 py::array_t<T> new_array(std::size_t count, std::size_t columns = 0) {
   if (columns == 0) return py::array_t<T>({py::ssize_t(count)});
   return py::array_t<T>({py::ssize_t(count), py::ssize_t(columns)});
+}
+
+// out[name]: one value per record (columns 0), or `columns` per record, from
+// value(record, column).
+template <class T, class Record, class Value>
+void put_array(py::dict& out, const char* name, const std::vector<Record>& records, std::size_t columns,
+               Value&& value) {
+  auto array = new_array<T>(records.size(), columns);
+  T* to = array.mutable_data();
+  const std::size_t width = columns > 0 ? columns : 1;
+  for (const Record& record : records)
+    for (std::size_t c = 0; c < width; ++c) *to++ = value(record, c);
+  out[name] = array;
+}
+
+// The prim and uv arrays of hits or closest points.
+template <class Record>
+void put_prim_and_uv(py::dict& out, const std::vector<Record>& records) {
+  put_array<std::uint32_t>(out, "prim", records, 0, [](const Record& r, std::size_t) { return r.prim; });
+  put_array<float>(out, "uv", records, 2, [](const Record& r, std::size_t c) { return c == 0 ? r.u : r.v; });
 }
 
 }  // namespace rtaccel::python

@@ -1,7 +1,9 @@
 // The Python module `rtaccel._core` (re-exported by the package rtaccel):
 // meshes from numpy arrays or files, every accelerator of the library with
-// its options, closest-hit, any-hit, all-hits and closest-point queries over
-// numpy arrays (the GIL released while they run), refit and statistics. Errors are Python exceptions carrying the library's message:
+// its options, scenes of many meshes and instances (scene_binding.cpp),
+// closest-hit, any-hit, all-hits and closest-point queries over numpy arrays
+// (the GIL released while they run), refit and statistics. Errors are Python
+// exceptions carrying the library's message:
 // ValueError for bad input and options, RuntimeError for files that cannot
 // be read.
 #include <pybind11/numpy.h>
@@ -14,6 +16,9 @@
 #include <vector>
 
 #include "arrays.hpp"
+#include "mesh_handle.hpp"
+#include "library_types.hpp"
+#include "scene_binding.hpp"
 #include "rtaccel/accelerator.hpp"
 #include "rtaccel/all_hits.hpp"
 #include "rtaccel/closest_point.hpp"
@@ -21,13 +26,38 @@
 
 namespace rtaccel::python {
 
-namespace {
+TriangleTest triangle_test_named(const std::string& name) {
+  if (name == "watertight") return TriangleTest::watertight;
+  if (name == "moller-trumbore") return TriangleTest::moller_trumbore;
+  throw InvalidOptions("triangle_test must be watertight or moller-trumbore, got '" + name + "'");
+}
 
-// A mesh the module's accelerators can share (bvh8-compact reads it in
-// place).
-struct Mesh {
-  std::shared_ptr<const TriangleMesh> mesh;
-};
+py::dict stats_dict(const AccelStats& s) {
+  py::dict out;
+  out["accel"] = s.accel;
+  out["triangles"] = s.triangles;
+  out["valid_triangles"] = s.valid_triangles;
+  out["nodes"] = s.nodes;
+  out["leaves"] = s.leaves;
+  out["max_depth"] = s.max_depth;
+  out["node_bytes"] = s.node_bytes;
+  out["index_bytes"] = s.index_bytes;
+  out["triangle_bytes"] = s.triangle_bytes;
+  out["mesh_copy_bytes"] = s.mesh_copy_bytes;
+  out["total_bytes"] = s.total_bytes();
+  out["bytes_per_triangle"] = s.bytes_per_triangle();
+  out["mean_leaf_triangles"] = s.mean_leaf_triangles;
+  out["max_leaf_triangles"] = s.max_leaf_triangles;
+  out["sah_cost"] = s.sah_cost;
+  out["sah_cost_at_build"] = s.sah_cost_at_build;
+  out["refits"] = s.refits;
+  out["build_ms"] = s.build_ms;
+  out["triangle_test"] = s.triangle_test;
+  out["simd"] = s.simd;
+  return out;
+}
+
+namespace {
 
 py::array_t<float> vertices_of(const Mesh& self) {
   auto out = new_array<float>(self.mesh->positions.size(), 3);
@@ -55,48 +85,6 @@ py::dict validation_of(const Mesh& self) {
   out["non_finite"] = v.non_finite;
   out["degenerate"] = v.degenerate;
   return out;
-}
-
-// Each calling thread's buffers between numpy and the library, kept from one
-// call to the next: a fresh buffer of a million rays is thousands of page
-// faults, which on some machines cost as much as tracing them.
-std::vector<Ray>& scratch_rays() {
-  thread_local std::vector<Ray> rays;
-  return rays;
-}
-std::vector<Hit>& scratch_hits() {
-  thread_local std::vector<Hit> hits;
-  return hits;
-}
-std::vector<std::uint8_t>& scratch_flags() {
-  thread_local std::vector<std::uint8_t> flags;
-  return flags;
-}
-
-// out[name]: one value per record (columns 0), or `columns` per record, from
-// value(record, column).
-template <class T, class Record, class Value>
-void put_array(py::dict& out, const char* name, const std::vector<Record>& records, std::size_t columns,
-               Value&& value) {
-  auto array = new_array<T>(records.size(), columns);
-  T* to = array.mutable_data();
-  const std::size_t width = std::max<std::size_t>(columns, 1);
-  for (const Record& record : records)
-    for (std::size_t c = 0; c < width; ++c) *to++ = value(record, c);
-  out[name] = array;
-}
-
-// The prim and uv arrays of hits or closest points.
-template <class Record>
-void put_prim_and_uv(py::dict& out, const std::vector<Record>& records) {
-  put_array<std::uint32_t>(out, "prim", records, 0, [](const Record& r, std::size_t) { return r.prim; });
-  put_array<float>(out, "uv", records, 2, [](const Record& r, std::size_t c) { return c == 0 ? r.u : r.v; });
-}
-
-TriangleTest triangle_test_named(const std::string& name) {
-  if (name == "watertight") return TriangleTest::watertight;
-  if (name == "moller-trumbore") return TriangleTest::moller_trumbore;
-  throw InvalidOptions("triangle_test must be watertight or moller-trumbore, got '" + name + "'");
 }
 
 class Accelerator {
@@ -150,27 +138,7 @@ class Accelerator {
   }
   bool can_refit() const { return accel_->can_refit(); }
 
-  py::dict stats() const {
-    const AccelStats s = accel_->stats();
-    py::dict out;
-    out["accel"] = s.accel;
-    out["triangles"] = s.triangles;
-    out["valid_triangles"] = s.valid_triangles;
-    out["nodes"] = s.nodes;
-    out["leaves"] = s.leaves;
-    out["max_depth"] = s.max_depth;
-    out["node_bytes"] = s.node_bytes;
-    out["index_bytes"] = s.index_bytes;
-    out["triangle_bytes"] = s.triangle_bytes;
-    out["mesh_copy_bytes"] = s.mesh_copy_bytes;
-    out["total_bytes"] = s.total_bytes();
-    out["bytes_per_triangle"] = s.bytes_per_triangle();
-    out["sah_cost"] = s.sah_cost;
-    out["build_ms"] = s.build_ms;
-    out["triangle_test"] = s.triangle_test;
-    out["simd"] = s.simd;
-    return out;
-  }
+  py::dict stats() const { return stats_dict(accel_->stats()); }
 
  private:
   BuildOptions options_;
@@ -302,6 +270,8 @@ PYBIND11_MODULE(_core, m) {
            "For points (N, 3): a dict of points (float32 (N, 3), on the surface), distance (float32), prim "
            "(uint32, the triangle; rtaccel.MISS for a non-finite point or a mesh without valid triangles) and uv "
            "(float32 (N, 2), the weights of the triangle's second and third corner).");
+
+  bind_scene(m);
 }
 
 }  // namespace rtaccel::python
