@@ -4,6 +4,8 @@ add_library(rtaccel
   mesh.cpp
   accelerator.cpp
   closest_point.cpp
+  closest_point/closest_point_portable.cpp
+  closest_point/closest_point_avx2.cpp
   all_hits.cpp
   saved_structure.cpp
   naive/naive_accelerator.cpp

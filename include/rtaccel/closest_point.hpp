@@ -1,14 +1,15 @@
 // Closest-point queries: for a point in space, the nearest point of a mesh's
 // surface, which triangle it lies on and where (barycentric weights), found
-// by a best-first walk of a binned-SAH BVH that skips every box farther than
-// the best triangle so far. Distances are computed in double precision.
+// by a nearest-first walk of an 8-wide BVH (bvh8's tree: eight child boxes'
+// distances at once) that skips every box farther than the best triangle so
+// far. Distances to triangles are computed in double precision.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <span>
 
-#include "rtaccel/bvh/bvh2.hpp"
+#include "rtaccel/bvh/wide_bvh.hpp"
 #include "rtaccel/geometry.hpp"
 #include "rtaccel/mesh.hpp"
 
@@ -36,11 +37,12 @@ class ClosestPointQuery {
   // out.size() must equal points.size().
   void closest(std::span<const Vec3f> points, std::span<ClosestPoint> out) const;
 
-  std::size_t triangle_count() const { return bvh_.triangles.size(); }
+  std::size_t triangle_count() const { return tree_.triangle_references; }
 
  private:
-  bvh::Bvh2 bvh_;
+  bvh::WideBvh<8> tree_;
   unsigned threads_;
+  bool avx2_;  // the walk compiled for AVX2 (the same answers, faster)
 };
 
 }  // namespace rtaccel

@@ -5,16 +5,12 @@
 // call is ever replaced by an AVX2 copy. AVX2 without FMA: the answers must
 // match the scalar code's to the bit.
 #include "wide_kernel_includes.hpp"
+#include "../isa_region.hpp"
 
-#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#if RTACCEL_HAS_ISA_REGIONS
 
 #define RTACCEL_KERNEL_AVX2 1
-#if defined(__clang__)
-#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
-#else
-#pragma GCC push_options
-#pragma GCC target("avx2")
-#endif
+RTACCEL_BEGIN_AVX2_REGION
 
 namespace rtaccel::bvh::wide_avx2 {
 
@@ -25,11 +21,7 @@ bool compiled() { return true; }
 
 }  // namespace rtaccel::bvh::wide_avx2
 
-#if defined(__clang__)
-#pragma clang attribute pop
-#else
-#pragma GCC pop_options
-#endif
+RTACCEL_END_ISA_REGION
 
 #else
 

@@ -5,16 +5,12 @@
 // code as the AVX2 kernel is (see wide_kernel_avx2.cpp), without FMA
 // (-ffp-contract=off).
 #include "wide_kernel_includes.hpp"
+#include "../isa_region.hpp"
 
-#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#if RTACCEL_HAS_ISA_REGIONS
 
 #define RTACCEL_KERNEL_AVX2 1
-#if defined(__clang__)
-#pragma clang attribute push(__attribute__((target("avx2,avx512f,avx512dq,avx512vl,avx512bw"))), apply_to = function)
-#else
-#pragma GCC push_options
-#pragma GCC target("avx2,avx512f,avx512dq,avx512vl,avx512bw")
-#endif
+RTACCEL_BEGIN_AVX512_REGION
 
 namespace rtaccel::bvh::wide_avx512 {
 
@@ -25,11 +21,7 @@ bool compiled() { return true; }
 
 }  // namespace rtaccel::bvh::wide_avx512
 
-#if defined(__clang__)
-#pragma clang attribute pop
-#else
-#pragma GCC pop_options
-#endif
+RTACCEL_END_ISA_REGION
 
 #else
 

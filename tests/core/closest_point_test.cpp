@@ -10,6 +10,8 @@
 #include <random>
 #include <vector>
 
+#include "closest_point/closest_point_includes.hpp"
+#include "rtaccel/bvh/binned_sah_builder.hpp"
 #include "rtaccel/closest_point.hpp"
 #include "rtaccel/gen/procedural_mesh.hpp"
 #include "rtaccel/gen/scene_generators.hpp"
@@ -164,6 +166,46 @@ TEST(ClosestPoint, NonFiniteQueriesInvalidTrianglesAndEmptyMeshes) {
   std::vector<ClosestPoint> out(2);
   const std::vector<Vec3f> three(3);
   EXPECT_THROW(query.closest(three, out), std::invalid_argument);
+}
+
+TEST(ClosestPoint, FarCoordinatesWhereFloatBoxDistancesOverflow) {
+  // Box distances are squared in float, which overflows past 1.8e19; such
+  // boxes must still be walked (their true distance may beat the best).
+  TriangleMesh mesh = gen::clustered_triangles(300, 9);
+  for (Vec3f& p : mesh.positions) p = p * 1e20f;
+  const ClosestPointQuery query(mesh, 1);
+  const std::vector<Vec3f> points = query_points(mesh.bounds(), 200, 4);
+  for (const Vec3f& point : points) {
+    const ClosestPoint found = query.closest(point);
+    const double want = brute_force_distance(mesh, point);
+    ASSERT_NE(found.prim, kInvalidPrim);
+    EXPECT_NEAR(found.distance, want, 1e-5 * want);
+  }
+}
+
+TEST(ClosestPoint, TheAvx2WalkAnswersAsThePortableOneToTheBit) {
+  if (!closest_point::avx2::compiled() || !bvh::cpu_has_avx2()) GTEST_SKIP() << "no AVX2 here";
+  for (const TriangleMesh& mesh : {gen::displaced_sphere(12), gen::clustered_triangles(3000, 2)}) {
+    BuildOptions options;
+    options.threads = 1;
+    const auto tree = bvh::collapse_to_wide<closest_point::kWidth>(
+        bvh::BinnedSahBuilder(options, bvh::kPackWidth).build(mesh));
+    const std::vector<Vec3f> points = query_points(mesh.bounds(), 3000, 11);
+    std::vector<std::uint64_t> order(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) order[i] = i;  // any order: each seeded by the one before
+    std::vector<ClosestPoint> portable(points.size()), avx2(points.size());
+    closest_point::portable::answer_in_order(tree, points, order, 0, points.size(), portable);
+    closest_point::avx2::answer_in_order(tree, points, order, 0, points.size(), avx2);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const ClosestPoint one = closest_point::portable::answer_one(tree, points[i]);
+      ASSERT_EQ(portable[i].prim, avx2[i].prim) << "point " << i;
+      ASSERT_EQ(portable[i].prim, one.prim) << "point " << i;
+      ASSERT_EQ(portable[i].distance, avx2[i].distance) << "point " << i;
+      ASSERT_EQ(portable[i].u, avx2[i].u) << "point " << i;
+      ASSERT_EQ(portable[i].v, avx2[i].v) << "point " << i;
+      ASSERT_EQ(portable[i].point.x, avx2[i].point.x) << "point " << i;
+    }
+  }
 }
 
 }  // namespace
