@@ -19,6 +19,12 @@ ClosestPointQuery::ClosestPointQuery(const TriangleMesh& mesh, unsigned threads)
     : threads_(threads), avx2_(closest_point::avx2::compiled() && bvh::cpu_has_avx2()) {
   BuildOptions options;
   options.threads = threads;
+  // Leaves larger than a ray tree's: a node costs a point query several
+  // exact triangle tests' time (armadillo, 1M points in its box: traversal
+  // cost 8 and leaves of up to 16 triangles answered 1.09x as fast as the
+  // ray tree's 1 and 8).
+  options.sah_traversal_cost = 8.0f;
+  options.sah_max_leaf_size = 16;
   tree_ = bvh::collapse_to_wide<closest_point::kWidth>(bvh::BinnedSahBuilder(options, bvh::kPackWidth).build(mesh));
 }
 

@@ -102,8 +102,10 @@ struct Nearest {
   std::uint32_t prim = kInvalidPrim;  // mesh index
   TriangleVertices triangle{};
   TrianglePoint point{};
+  // Boxes farther than this (squared, by more than kPruneMargin) hold no
+  // nearer triangle; kept with the best, as it is read at every box.
+  float limit = std::numeric_limits<float>::infinity();
   bool found() const { return prim != kInvalidPrim; }
-  float limit() const { return float_limit(distance_squared * kPruneMargin); }
 };
 
 // Tries a triangle against the best so far: nearer wins, and at the same
@@ -113,7 +115,7 @@ inline void try_triangle(Point3 p, const TriangleVertices& tri, std::uint32_t pr
   const Point3 offset = candidate.point - p;
   const double distance = dot(offset, offset);
   if (distance < best.distance_squared || (distance == best.distance_squared && prim < best.prim))
-    best = {distance, prim, tri, candidate};
+    best = {distance, prim, tri, candidate, float_limit(distance * kPruneMargin)};
 }
 
 // The triangles of one pack: those whose corners' box is within the best
@@ -127,11 +129,11 @@ inline void try_pack(const Float4 (&p4)[3], Point3 p, const bvh::TrianglePack& p
     high[axis] = simd::max_keep(simd::max_keep(a, b), c);
   }
   const unsigned used = simd::mask_bits(simd::load_int4(pack.id) != std::int32_t(kInvalidPrim));
-  for (unsigned lanes = within_limit(box_distance_squared(p4, low, high), best.limit()) & used; lanes != 0;
+  for (unsigned lanes = within_limit(box_distance_squared(p4, low, high), best.limit) & used; lanes != 0;
        lanes &= lanes - 1) {
     const int lane = std::countr_zero(lanes);
     // A nearer triangle found in this pack tightens the bound for the rest.
-    if (lane > 0 && !within_limit(box_distance_squared(p4, low, high)[lane], best.limit())) continue;
+    if (lane > 0 && !within_limit(box_distance_squared(p4, low, high)[lane], best.limit)) continue;
     try_triangle(p, pack.vertices(lane), pack.id[lane], best);
   }
 }
@@ -158,7 +160,7 @@ Nearest nearest_triangle(const bvh::WideBvh<kWidth>& tree, Vec3f query, const Ne
   stack[size++] = {0, 0.0f};
   while (size > 0) {
     const Pending at = stack[--size];
-    if (!within_limit(at.distance, best.limit())) continue;
+    if (!within_limit(at.distance, best.limit)) continue;
     if (bvh::ChildRef::is_leaf(at.ref)) {
       const std::uint32_t first = bvh::ChildRef::first_pack(at.ref);
       for (std::uint32_t pack = 0; pack < bvh::ChildRef::pack_count(at.ref); ++pack)
@@ -179,7 +181,7 @@ Nearest nearest_triangle(const bvh::WideBvh<kWidth>& tree, Vec3f query, const Ne
     // The children to walk, nearest pushed last (insertion by distance).
     Pending children[kWidth];
     int count = 0;
-    for (unsigned slots = within_limit(distances, best.limit()) & used; slots != 0; slots &= slots - 1) {
+    for (unsigned slots = within_limit(distances, best.limit) & used; slots != 0; slots &= slots - 1) {
       const int slot = std::countr_zero(slots);
       int at_slot = count++;
       while (at_slot > 0 && children[at_slot - 1].distance < distance[slot]) {
@@ -188,7 +190,16 @@ Nearest nearest_triangle(const bvh::WideBvh<kWidth>& tree, Vec3f query, const Ne
       }
       children[at_slot] = {node.child[slot], distance[slot]};
     }
-    for (int c = 0; c < count; ++c) stack[size++] = children[c];
+    for (int c = 0; c < count; ++c) {
+      // The memory of what waits is fetched while nearer children are walked.
+      const std::uint32_t block = bvh::ChildRef::is_leaf(children[c].ref) ? bvh::ChildRef::first_pack(children[c].ref)
+                                                                           : children[c].ref;
+      const auto* bytes = reinterpret_cast<const char*>(tree.blocks.data() + block);
+      __builtin_prefetch(bytes);
+      __builtin_prefetch(bytes + 64);
+      __builtin_prefetch(bytes + 128);
+      stack[size++] = children[c];
+    }
   }
   return best;
 }
@@ -214,7 +225,13 @@ void answer_in_order(const bvh::WideBvh<kWidth>& tree, std::span<const Vec3f> po
                      std::span<const std::uint64_t> order, std::size_t begin, std::size_t end,
                      std::span<ClosestPoint> out) {
   Nearest seed;
+  constexpr std::size_t kAhead = 16;  // the points are read, and answered, out of memory order
   for (std::size_t k = begin; k < end; ++k) {
+    if (k + kAhead < end) {
+      const auto ahead = static_cast<std::uint32_t>(order[k + kAhead]);
+      __builtin_prefetch(&points[ahead]);
+      __builtin_prefetch(&out[ahead], 1);
+    }
     const auto i = static_cast<std::uint32_t>(order[k]);  // the index below the code
     if (!is_finite(points[i])) {
       out[i] = no_point();
