@@ -138,10 +138,10 @@ inline void try_pack(const Float4 (&p4)[3], Point3 p, const bvh::TrianglePack& p
   }
 }
 
-// The nearest triangle by a walk of the 8-wide tree, nearest boxes first:
-// a node's children within the best distance (by more than kPruneMargin)
-// wait on the stack, farthest deepest, each with its box distance, and are
-// skipped when popped if the best has since come nearer; equal ones are
+// The nearest triangle by a walk of the 8-wide tree, the nearest child
+// first: a node's children within the best distance (by more than
+// kPruneMargin) wait on the stack, the nearest on top, each with its box
+// distance, and are skipped when popped if the best has since come nearer; equal ones are
 // not skipped, so that a lower index at the same distance wins. `seed`, a
 // neighbouring query's answer, is tried first: its distance bounds the walk
 // from the start, and changes nothing else.
@@ -178,17 +178,16 @@ Nearest nearest_triangle(const bvh::WideBvh<kWidth>& tree, Vec3f query, const Ne
     std::memcpy(distance, &distances, sizeof distance);
     // An unused slot holds an empty box (min > max).
     const unsigned used = simd::mask_bits(low[0] <= high[0]);
-    // The children to walk, nearest pushed last (insertion by distance).
+    // The children to walk, the nearest pushed last (taken next), the others
+    // in slot order: sorting them all cost more than it saved.
     Pending children[kWidth];
     int count = 0;
     for (unsigned slots = within_limit(distances, best.limit) & used; slots != 0; slots &= slots - 1) {
       const int slot = std::countr_zero(slots);
-      int at_slot = count++;
-      while (at_slot > 0 && children[at_slot - 1].distance < distance[slot]) {
-        children[at_slot] = children[at_slot - 1];
-        --at_slot;
-      }
-      children[at_slot] = {node.child[slot], distance[slot]};
+      children[count] = {node.child[slot], distance[slot]};
+      if (count > 0 && children[count].distance > children[count - 1].distance)
+        std::swap(children[count], children[count - 1]);
+      ++count;
     }
     for (int c = 0; c < count; ++c) {
       // The memory of what waits is fetched while nearer children are walked.
