@@ -103,18 +103,28 @@ std::span<const Ray> rays_from_array(const py::array& rays, std::vector<Ray>& st
   return storage;
 }
 
-std::vector<Vec3f> points_from_array(const py::array& points) {
+std::span<const Vec3f> points_from_array(const py::array& points, std::vector<Vec3f>& storage) {
   require_rows(points, "points", 3);
   if (!is_real(points))
     throw std::invalid_argument("points must be a real array, got dtype " + std::string(py::str(points.dtype())));
+  const std::size_t count = std::size_t(points.shape(0));
+  if (py::isinstance<py::array_t<float>>(points) && (points.flags() & py::array::c_style) != 0)
+    return {static_cast<const Vec3f*>(points.data()), count};
   const auto values = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(points);
-  std::vector<Vec3f> out(std::size_t(values.shape(0)));
+  storage.resize(count);
   const float* v = values.data();
-  for (Vec3f& p : out) {
+  for (Vec3f& p : storage) {
     p = {v[0], v[1], v[2]};
     v += 3;
   }
-  return out;
+  return storage;
+}
+
+std::vector<Vec3f> points_from_array(const py::array& points) {
+  std::vector<Vec3f> storage;
+  const std::span<const Vec3f> read = points_from_array(points, storage);
+  if (read.data() != storage.data()) storage.assign(read.begin(), read.end());
+  return storage;
 }
 
 }  // namespace rtaccel::python

@@ -29,7 +29,10 @@ TriangleMesh mesh_from_arrays(const py::array& vertices, const py::array& triang
 // `storage`. Throws std::invalid_argument for any other shape.
 std::span<const Ray> rays_from_array(const py::array& rays, std::vector<Ray>& storage);
 
-// Points of shape (N, 3), any real dtype.
+// Points of shape (N, 3), any real dtype: a C-ordered float32 array read in
+// place, anything else converted into `storage`.
+std::span<const Vec3f> points_from_array(const py::array& points, std::vector<Vec3f>& storage);
+// The same, always a copy.
 std::vector<Vec3f> points_from_array(const py::array& points);
 
 // Each calling thread's buffers between numpy and the library, kept from one

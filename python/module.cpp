@@ -153,8 +153,11 @@ class ClosestPoints {
   }
 
   py::dict query(const py::array& points) const {
-    const std::vector<Vec3f> queries = points_from_array(points);
-    std::vector<ClosestPoint> found(queries.size());
+    // Kept from one call to the next, as scratch_rays is.
+    thread_local std::vector<Vec3f> storage;
+    thread_local std::vector<ClosestPoint> found;
+    const std::span<const Vec3f> queries = points_from_array(points, storage);
+    found.resize(queries.size());
     {
       py::gil_scoped_release unlocked;
       query_->closest(queries, found);

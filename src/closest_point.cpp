@@ -10,6 +10,7 @@
 #include <tbb/parallel_sort.h>
 
 #include "batch.hpp"
+#include "bvh/huge_pages.hpp"
 #include "closest_point/closest_point_includes.hpp"
 #include "rtaccel/bvh/binned_sah_builder.hpp"
 
@@ -86,7 +87,8 @@ void ClosestPointQuery::closest(std::span<const Vec3f> points, std::span<Closest
     return;
   }
   const Aabb box = root_bounds(tree_);
-  std::vector<std::uint64_t> order(points.size());  // code << 32 | index
+  std::vector<std::uint64_t> order;  // code << 32 | index
+  bvh::resize_on_huge_pages(order, points.size());
   const bool parallel = threads_ != 1;
   detail::run_in_arena(threads_, [&] {
     detail::for_each_range_in_arena(parallel, points.size(), detail::kRaysPerTask, [&](std::size_t begin, std::size_t end) {
