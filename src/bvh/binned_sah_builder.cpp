@@ -24,10 +24,11 @@ using IntLanes = std::int32_t __attribute__((vector_size(16)));
 
 inline Lanes lanes_min(Lanes a, Lanes b) { return b < a ? b : a; }
 inline Lanes lanes_max(Lanes a, Lanes b) { return a < b ? b : a; }
-// Four floats starting at a member of a primitive: a box corner or the
-// centroid and the next member's bits in the unused lane (it never reaches
-// a result). Read through memcpy of the primitive's bytes: it is trivially
-// copyable and the 16 bytes stay inside it.
+// Four floats starting at a member of a primitive: a box corner and the
+// next member in the unused lane (it never reaches a result: bounds.max is
+// followed by the zero member, bounds.min by max.x). Read through memcpy of
+// the primitive's bytes: it is trivially copyable and the 16 bytes stay
+// inside it.
 inline Lanes load_lanes(const BuildPrimitive& primitive, std::size_t offset) {
   Lanes lanes;
   std::memcpy(&lanes, reinterpret_cast<const unsigned char*>(&primitive) + offset, sizeof(lanes));
@@ -35,9 +36,11 @@ inline Lanes load_lanes(const BuildPrimitive& primitive, std::size_t offset) {
 }
 constexpr std::size_t kMinOffset = offsetof(BuildPrimitive, bounds) + offsetof(Aabb, min);
 constexpr std::size_t kMaxOffset = offsetof(BuildPrimitive, bounds) + offsetof(Aabb, max);
-constexpr std::size_t kCentroidOffset = offsetof(BuildPrimitive, centroid);
-static_assert(kMinOffset + 16 <= sizeof(BuildPrimitive) && kMaxOffset + 16 <= sizeof(BuildPrimitive) &&
-              kCentroidOffset + 16 <= sizeof(BuildPrimitive));
+static_assert(kMinOffset + 16 <= sizeof(BuildPrimitive) && kMaxOffset + 16 <= sizeof(BuildPrimitive));
+static_assert(offsetof(BuildPrimitive, zero) == kMaxOffset + 12, "the lane after max.z is the zero member");
+// The centroid, lane by lane the same float operations as
+// BuildPrimitive::centroid().
+inline Lanes centroid_lanes(Lanes min, Lanes max) { return min * 0.5f + max * 0.5f; }
 
 struct Bin {
   Lanes min, max;
@@ -59,8 +62,8 @@ struct Binning {
   }
   // bin_of on all three axes at once, the same float operations lane by
   // lane (k < 2^31, so the signed conversion equals the unsigned one).
-  IntLanes bins_of(const BuildPrimitive& primitive) const {
-    const Lanes k = (load_lanes(primitive, kCentroidOffset) * 0.5f - half_origin) * scale;
+  IntLanes bins_of(Lanes centroid) const {
+    const Lanes k = (centroid * 0.5f - half_origin) * scale;
     const IntLanes bin = __builtin_convertvector(k, IntLanes);
     const IntLanes top = IntLanes{} + std::int32_t(bins - 1);
     return bin < top ? bin : top;
@@ -88,7 +91,7 @@ struct NodeBins {
   void add(std::span<const BuildPrimitive> primitives, const Binning& binning) {
     for (const BuildPrimitive& primitive : primitives) {
       const Lanes min = load_lanes(primitive, kMinOffset), max = load_lanes(primitive, kMaxOffset);
-      const IntLanes bin = binning.bins_of(primitive);
+      const IntLanes bin = binning.bins_of(centroid_lanes(min, max));
       for (int a = 0; a < 3; ++a) {
         const auto index = static_cast<unsigned>(bin[a]);
         const std::uint64_t bit = std::uint64_t{1} << index;
@@ -128,30 +131,61 @@ struct SahSplit {
   float cost = std::numeric_limits<float>::infinity();
 };
 
-// Partitions by `goes_left` in place, in exactly the element order of
-// libstdc++'s std::partition (a two-ended swap scan), which this builder used
-// before, so the trees are unchanged; on the way it gathers each side's
-// centroid box, classifying each primitive once. Returns the left size.
+// A box of centroids in lanes (x, y, z and an unused fourth), grown with
+// the same min and max per lane as Aabb::extend.
+struct CentroidLanes {
+  Lanes min = Lanes{} + std::numeric_limits<float>::infinity();
+  Lanes max = Lanes{} - std::numeric_limits<float>::infinity();
+  void extend(Lanes centroid) {
+    min = lanes_min(min, centroid);
+    max = lanes_max(max, centroid);
+  }
+  Aabb box() const { return {{min[0], min[1], min[2]}, {max[0], max[1], max[2]}}; }
+};
+
+inline Lanes centroid_of(const BuildPrimitive& primitive) {
+  return centroid_lanes(load_lanes(primitive, kMinOffset), load_lanes(primitive, kMaxOffset));
+}
+
+// Partitions by goes_left(centroid lanes) in place, in exactly the element
+// order of libstdc++'s std::partition (a two-ended swap scan), which this
+// builder used before, so the trees are unchanged; on the way it gathers
+// each side's centroid box, computing each primitive's centroid once.
+// Returns the left size.
 template <class GoesLeft>
 std::size_t partition_primitives(std::span<BuildPrimitive> primitives, GoesLeft&& goes_left, Aabb& left_centroids,
                                  Aabb& right_centroids) {
+  CentroidLanes left, right;
   std::size_t first = 0, last = primitives.size();
   for (;;) {
+    Lanes first_centroid;
     for (;;) {
-      if (first == last) return first;
-      if (!goes_left(primitives[first])) break;
-      left_centroids.extend(primitives[first].centroid);
+      if (first == last) {
+        left_centroids = left.box();
+        right_centroids = right.box();
+        return first;
+      }
+      first_centroid = centroid_of(primitives[first]);
+      if (!goes_left(first_centroid)) break;
+      left.extend(first_centroid);
       ++first;
     }
-    right_centroids.extend(primitives[first].centroid);
+    right.extend(first_centroid);
     --last;
     for (;;) {
-      if (first == last) return first;
-      if (goes_left(primitives[last])) break;
-      right_centroids.extend(primitives[last].centroid);
+      if (first == last) {
+        left_centroids = left.box();
+        right_centroids = right.box();
+        return first;
+      }
+      const Lanes last_centroid = centroid_of(primitives[last]);
+      if (goes_left(last_centroid)) {
+        left.extend(last_centroid);
+        break;
+      }
+      right.extend(last_centroid);
       --last;
     }
-    left_centroids.extend(primitives[last].centroid);
     std::swap(primitives[first], primitives[last]);
     ++first;
   }
@@ -213,7 +247,7 @@ class SahSplitPolicy {
     }
     split.middle = partition_primitives(
         primitives,
-        [&](const BuildPrimitive& primitive) { return binning.bin_of(axis, primitive.centroid[axis]) < split_bin; },
+        [&](Lanes centroid) { return binning.bin_of(axis, centroid[axis]) < split_bin; },
         split.left.centroids, split.right.centroids);
     return split;
   }

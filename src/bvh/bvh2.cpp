@@ -10,8 +10,6 @@ namespace {
 BuildPrimitive primitive_of(const TriangleMesh& mesh, std::size_t i) {
   BuildPrimitive primitive;
   for (std::uint32_t vertex : mesh.indices[i]) primitive.bounds.extend(mesh.positions[vertex]);
-  // Halve before adding so that boxes near the float range do not overflow.
-  primitive.centroid = primitive.bounds.min * 0.5f + primitive.bounds.max * 0.5f;
   primitive.triangle_id = static_cast<std::uint32_t>(i);
   return primitive;
 }
@@ -56,7 +54,7 @@ std::vector<BuildPrimitive> make_build_primitives(std::span<const Aabb> boxes) {
   for (std::size_t i = 0; i < boxes.size(); ++i) {
     const Aabb& box = boxes[i];
     if (box.is_empty() || !is_finite(box.min) || !is_finite(box.max)) continue;
-    primitives.push_back({box, box.min * 0.5f + box.max * 0.5f, static_cast<std::uint32_t>(i)});
+    primitives.push_back({box, 0.0f, static_cast<std::uint32_t>(i)});
   }
   return primitives;
 }

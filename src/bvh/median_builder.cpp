@@ -24,7 +24,7 @@ class MedianSplitPolicy {
     const std::size_t middle = primitives.size() / 2;
     std::nth_element(primitives.begin(), primitives.begin() + std::ptrdiff_t(middle), primitives.end(),
                      [axis](const BuildPrimitive& a, const BuildPrimitive& b) {
-                       return a.centroid[axis] < b.centroid[axis];
+                       return a.centroid()[axis] < b.centroid()[axis];
                      });
     return split_at(primitives, middle, parallel);
   }

@@ -158,7 +158,7 @@ Bvh2 MortonBuilder::build(const TriangleMesh& mesh) const {
           // An axis without extent (or whose extent overflows) stays 0: its
           // difference could be infinite, and infinity times 0 is NaN.
           if (scale[axis] == 0.0f) continue;
-          const float cell = (primitives[i].centroid[axis] - centroids.min[axis]) * scale[axis];
+          const float cell = (primitives[i].centroid()[axis] - centroids.min[axis]) * scale[axis];
           const auto quantised = static_cast<std::uint64_t>(std::clamp(cell, 0.0f, float((1u << kBitsPerAxis) - 1)));
           code |= spread_bits(quantised) << axis;
         }

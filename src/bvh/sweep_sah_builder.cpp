@@ -94,7 +94,7 @@ class SweepPolicy {
   }
 
  private:
-  float centroid(int axis, std::uint32_t primitive) const { return primitives_[primitive].centroid[axis]; }
+  float centroid(int axis, std::uint32_t primitive) const { return primitives_[primitive].centroid()[axis]; }
 
   // Evaluates the SAH at every position of one axis's list: a sweep from the
   // right stores area * count of everything right of each position, then a
@@ -183,7 +183,7 @@ void sort_by_centroid(std::span<const BuildPrimitive> primitives, int axis, bool
                       std::span<std::uint32_t> order) {
   std::vector<std::pair<float, std::uint32_t>> keys(primitives.size());
   for (std::size_t i = 0; i < primitives.size(); ++i)
-    keys[i] = {primitives[i].centroid[axis], static_cast<std::uint32_t>(i)};
+    keys[i] = {primitives[i].centroid()[axis], static_cast<std::uint32_t>(i)};
   const auto less = [](const std::pair<float, std::uint32_t>& a, const std::pair<float, std::uint32_t>& b) {
     return a.first < b.first || (a.first == b.first && a.second < b.second);
   };

@@ -127,7 +127,7 @@ struct NodeBounds {
   Aabb centroids;  // box of their centroids: split axes and bins are chosen on these (Wald 2007)
   void extend(const BuildPrimitive& primitive) {
     bounds.extend(primitive.bounds);
-    centroids.extend(primitive.centroid);
+    centroids.extend(primitive.centroid());
   }
   void extend(const NodeBounds& other) {
     bounds.extend(other.bounds);
@@ -152,7 +152,7 @@ inline NodeBounds bounds_of(std::span<const BuildPrimitive> primitives, bool par
 // Bounds of the centroids alone, for callers that need no more.
 inline Aabb centroid_bounds(std::span<const BuildPrimitive> primitives) {
   Aabb bounds;
-  for (const BuildPrimitive& primitive : primitives) bounds.extend(primitive.centroid);
+  for (const BuildPrimitive& primitive : primitives) bounds.extend(primitive.centroid());
   return bounds;
 }
 
