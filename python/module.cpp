@@ -12,6 +12,8 @@
 
 #include <algorithm>
 #include <memory>
+#include <mutex>
+#include <shared_mutex>
 #include <string>
 #include <vector>
 
@@ -109,6 +111,7 @@ class Accelerator {
     hits.resize(traced.size());
     {
       py::gil_scoped_release unlocked;
+      const std::shared_lock reading(refitting_);
       accel_->intersect(traced, hits);
     }
     py::dict out;
@@ -124,6 +127,7 @@ class Accelerator {
     blocked.resize(traced.size());
     {
       py::gil_scoped_release unlocked;
+      const std::shared_lock reading(refitting_);
       accel_->occluded(traced, blocked);
     }
     auto out = new_array<bool>(blocked.size());
@@ -134,15 +138,23 @@ class Accelerator {
 
   bool refit(const Mesh& mesh) {
     py::gil_scoped_release unlocked;
+    const std::unique_lock writing(refitting_);
     return accel_->refit(*mesh.mesh);
   }
   bool can_refit() const { return accel_->can_refit(); }
 
-  py::dict stats() const { return stats_dict(accel_->stats()); }
+  py::dict stats() const {
+    // With the GIL held: a refit holds the lock only while it holds no GIL.
+    const std::shared_lock reading(refitting_);
+    return stats_dict(accel_->stats());
+  }
 
  private:
   BuildOptions options_;
   std::unique_ptr<rtaccel::Accelerator> accel_;
+  // Queries run without the GIL and may come from several Python threads;
+  // a refit must not run beside them (nor beside another refit).
+  mutable std::shared_mutex refitting_;
 };
 
 class ClosestPoints {
