@@ -22,12 +22,20 @@ import rtaccel
 
 
 def median_seconds(function, repeat):
-    times = []
+    return interleaved_medians([function], repeat)[0]
+
+
+def interleaved_medians(functions, repeat):
+    """Median seconds of each function over `repeat` rounds, each round
+    running every function once in turn, so that a slow spell of the
+    machine falls on all of them alike."""
+    times = [[] for _ in functions]
     for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        for function, spent in zip(functions, times):
+            start = time.perf_counter()
+            function()
+            spent.append(time.perf_counter() - start)
+    return [statistics.median(spent) for spent in times]
 
 
 def read_rays(path):
@@ -73,11 +81,13 @@ def main():
 
     for name in ("compute_distance", "compute_closest_points"):
         mine = getattr(ours, name)
-        ours_s = median_seconds(lambda: mine(points), args.repeat)
+        if theirs is None:
+            ours_s = median_seconds(lambda: mine(points), args.repeat)
+        else:
+            other = getattr(theirs, name)
+            ours_s, theirs_s = interleaved_medians([lambda: mine(points), lambda: other(theirs_points)], args.repeat)
         row = {"rtaccel_mpoints_per_s": args.points / ours_s / 1e6}
         if theirs is not None:
-            other = getattr(theirs, name)
-            theirs_s = median_seconds(lambda: other(theirs_points), args.repeat)
             row["open3d_mpoints_per_s"] = args.points / theirs_s / 1e6
             row["x_open3d"] = theirs_s / ours_s
             a = ours.compute_distance(points)
@@ -85,10 +95,12 @@ def main():
             row["max_distance_difference"] = float(np.max(np.abs(a - b)))
         report[name] = row
 
-    cast = {"rtaccel_mrays_per_s": len(rays6) / median_seconds(lambda: ours.cast_rays(rays6), args.repeat) / 1e6}
-    if theirs is not None:
-        cast["open3d_mrays_per_s"] = len(rays6) / median_seconds(lambda: theirs.cast_rays(theirs_rays),
-                                                                 args.repeat) / 1e6
+    if theirs is None:
+        cast = {"rtaccel_mrays_per_s": len(rays6) / median_seconds(lambda: ours.cast_rays(rays6), args.repeat) / 1e6}
+    else:
+        ours_s, theirs_s = interleaved_medians([lambda: ours.cast_rays(rays6), lambda: theirs.cast_rays(theirs_rays)],
+                                               args.repeat)
+        cast = {"rtaccel_mrays_per_s": len(rays6) / ours_s / 1e6, "open3d_mrays_per_s": len(rays6) / theirs_s / 1e6}
         t_ours = ours.cast_rays(rays6)["t_hit"]
         t_theirs = theirs.cast_rays(theirs_rays)["t_hit"].numpy()
         cast["rtaccel_hits"] = int(np.isfinite(t_ours).sum())
