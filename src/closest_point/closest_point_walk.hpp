@@ -141,10 +141,10 @@ inline void try_pack(const Float4 (&p4)[3], Point3 p, const bvh::TrianglePack& p
 // The nearest triangle by a walk of the 8-wide tree, the nearest child
 // first: a node's children within the best distance (by more than
 // kPruneMargin) wait on the stack, the nearest on top, each with its box
-// distance, and are skipped when popped if the best has since come nearer; equal ones are
-// not skipped, so that a lower index at the same distance wins. `seed`, a
-// neighbouring query's answer, is tried first: its distance bounds the walk
-// from the start, and changes nothing else.
+// distance, and are skipped when popped if the best has since come nearer;
+// equal ones are not skipped, so that a lower index at the same distance
+// wins. `seed`, a neighbouring query's answer, is tried first: its distance
+// bounds the walk from the start, and changes nothing else.
 Nearest nearest_triangle(const bvh::WideBvh<kWidth>& tree, Vec3f query, const Nearest& seed) {
   const Point3 p = widen(query);
   const Float8 p8[3] = {simd::splat<Float8>(query.x), simd::splat<Float8>(query.y), simd::splat<Float8>(query.z)};
