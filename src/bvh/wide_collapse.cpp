@@ -240,7 +240,9 @@ template <int Width>
 double sah_cost_of(const WideBvh<Width>& bvh, std::uint32_t ref, const Aabb& bounds, float traversal_cost,
                    float triangle_cost) {
   const double area = bounds.half_area();
-  if (ChildRef::is_leaf(ref)) return area * triangle_cost * double(bvh.leaf_triangles(ref));
+  // A leaf costs its packs' lanes, full or not: each pack is one test of
+  // kPackWidth triangles, as the builder's pack-costed SAH counts them.
+  if (ChildRef::is_leaf(ref)) return area * triangle_cost * double(ChildRef::pack_count(ref) * kPackWidth);
   const WideNode<Width>& node = bvh.node(ref);
   double cost = area * traversal_cost;
   for (int slot = 0; slot < Width; ++slot) {

@@ -177,7 +177,8 @@ WideBvh<Width> collapse_to_wide(const Bvh2& binary, WideLeaves leaves = WideLeav
 
 // SAH cost of the wide tree with the given constants, as measure_shape does
 // for a Bvh2: an inner node costs traversal_cost (one SIMD box test), a leaf
-// triangle_cost per triangle.
+// triangle_cost per lane of its packs (a pack is one test of kPackWidth
+// triangles however many it holds, as the builders' pack-costed SAH counts).
 template <int Width>
 double wide_sah_cost(const WideBvh<Width>& bvh, float traversal_cost, float triangle_cost);
 
