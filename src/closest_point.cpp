@@ -91,16 +91,18 @@ void ClosestPointQuery::closest(std::span<const Vec3f> points, std::span<Closest
   bvh::resize_on_huge_pages(order, points.size());
   const bool parallel = threads_ != 1;
   detail::run_in_arena(threads_, [&] {
-    detail::for_each_range_in_arena(parallel, points.size(), detail::kRaysPerTask, [&](std::size_t begin, std::size_t end) {
+    const auto code_range = [&](std::size_t begin, std::size_t end) {
       for (std::size_t i = begin; i < end; ++i) order[i] = std::uint64_t(morton_code(points[i], box)) << 32 | i;
-    });
+    };
+    detail::for_each_range_in_arena(parallel, points.size(), detail::kRaysPerTask, code_range);
     // The keys are distinct (the index is in them): any sort gives one order.
     if (parallel) tbb::parallel_sort(order.begin(), order.end());
     else std::sort(order.begin(), order.end());
-    detail::for_each_range_in_arena(parallel, points.size(), detail::kRaysPerTask, [&](std::size_t begin, std::size_t end) {
+    const auto answer_range = [&](std::size_t begin, std::size_t end) {
       if (avx2_) closest_point::avx2::answer_in_order(tree_, points, order, begin, end, out);
       else closest_point::portable::answer_in_order(tree_, points, order, begin, end, out);
-    });
+    };
+    detail::for_each_range_in_arena(parallel, points.size(), detail::kRaysPerTask, answer_range);
   });
 }
 

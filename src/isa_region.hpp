@@ -9,7 +9,8 @@
 #if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
 #define RTACCEL_HAS_ISA_REGIONS 1
 #if defined(__clang__)
-#define RTACCEL_BEGIN_AVX2_REGION _Pragma("clang attribute push(__attribute__((target(\"avx2\"))), apply_to = function)")
+#define RTACCEL_BEGIN_AVX2_REGION \
+  _Pragma("clang attribute push(__attribute__((target(\"avx2\"))), apply_to = function)")
 #define RTACCEL_BEGIN_AVX512_REGION \
   _Pragma("clang attribute push(__attribute__((target(\"avx2,avx512f,avx512dq,avx512vl,avx512bw\"))), apply_to = function)")
 #define RTACCEL_END_ISA_REGION _Pragma("clang attribute pop")
