@@ -40,6 +40,13 @@ std::vector<std::uint8_t>& scratch_flags() {
   return flags;
 }
 
+py::array_t<bool> bool_array(const std::vector<std::uint8_t>& flags) {
+  auto out = new_array<bool>(flags.size());
+  bool* to = out.mutable_data();
+  for (std::size_t i = 0; i < flags.size(); ++i) to[i] = flags[i] != 0;
+  return out;
+}
+
 TriangleMesh mesh_from_arrays(const py::array& vertices, const py::array& triangles) {
   require_rows(vertices, "vertices", 3);
   require_rows(triangles, "triangles", 3);

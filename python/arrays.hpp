@@ -50,6 +50,9 @@ py::array_t<T> new_array(std::size_t count, std::size_t columns = 0) {
   return py::array_t<T>({py::ssize_t(count), py::ssize_t(columns)});
 }
 
+// A bool array (N,) of any-hit flags.
+py::array_t<bool> bool_array(const std::vector<std::uint8_t>& flags);
+
 // out[name]: one value per record (columns 0), or `columns` per record, from
 // value(record, column).
 template <class T, class Record, class Value>

@@ -130,10 +130,7 @@ class Accelerator {
       const std::shared_lock reading(refitting_);
       accel_->occluded(traced, blocked);
     }
-    auto out = new_array<bool>(blocked.size());
-    bool* to = out.mutable_data();
-    for (std::size_t i = 0; i < blocked.size(); ++i) to[i] = blocked[i] != 0;
-    return out;
+    return bool_array(blocked);
   }
 
   bool refit(const Mesh& mesh) {

@@ -157,10 +157,7 @@ class PyScene {
     std::vector<std::uint8_t>& blocked = scratch_flags();
     blocked.resize(traced.size());
     querying([&] { scene_->occluded(traced, blocked, ray_masks); });
-    auto out = new_array<bool>(blocked.size());
-    bool* to = out.mutable_data();
-    for (std::size_t i = 0; i < blocked.size(); ++i) to[i] = blocked[i] != 0;
-    return out;
+    return bool_array(blocked);
   }
 
   py::dict stats() const {

@@ -45,17 +45,6 @@ std::uint32_t spread_bits(std::uint32_t x) {
   return x;
 }
 
-// The union of the root's child boxes.
-Aabb root_bounds(const bvh::WideBvh<closest_point::kWidth>& tree) {
-  const bvh::WideNode<closest_point::kWidth>& root = tree.node(0);
-  Aabb box;
-  for (int slot = 0; slot < closest_point::kWidth; ++slot)
-    if (root.bounds[0][slot] <= root.bounds[3][slot])
-      box.extend(Aabb{{root.bounds[0][slot], root.bounds[1][slot], root.bounds[2][slot]},
-                      {root.bounds[3][slot], root.bounds[4][slot], root.bounds[5][slot]}});
-  return box;
-}
-
 // A 30-bit Morton code of p in the box (clamped to it; 0 for a non-finite p).
 std::uint32_t morton_code(Vec3f p, const Aabb& box) {
   std::uint32_t code = 0;
@@ -86,7 +75,7 @@ void ClosestPointQuery::closest(std::span<const Vec3f> points, std::span<Closest
     });
     return;
   }
-  const Aabb box = root_bounds(tree_);
+  const Aabb box = tree_.bounds();
   std::vector<std::uint64_t> order;  // code << 32 | index
   bvh::resize_on_huge_pages(order, points.size());
   const bool parallel = threads_ != 1;

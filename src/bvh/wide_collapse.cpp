@@ -246,8 +246,7 @@ double sah_cost_of(const WideBvh<Width>& bvh, std::uint32_t ref, const Aabb& bou
   const WideNode<Width>& node = bvh.node(ref);
   double cost = area * traversal_cost;
   for (int slot = 0; slot < Width; ++slot) {
-    const Aabb child{{node.bounds[0][slot], node.bounds[1][slot], node.bounds[2][slot]},
-                     {node.bounds[3][slot], node.bounds[4][slot], node.bounds[5][slot]}};
+    const Aabb child = node.child_bounds(slot);
     if (child.is_empty()) continue;
     cost += sah_cost_of(bvh, node.child[slot], child, traversal_cost, triangle_cost);
   }
@@ -267,14 +266,7 @@ WideBvh<Width> collapse_to_wide(const Bvh2& binary, WideLeaves leaves) {
 template <int Width>
 double wide_sah_cost(const WideBvh<Width>& bvh, float traversal_cost, float triangle_cost) {
   if (bvh.empty()) return 0.0;
-  // The root's box is the union of its children's.
-  Aabb root;
-  const WideNode<Width>& node = bvh.node(0);
-  for (int slot = 0; slot < Width; ++slot) {
-    const Aabb child{{node.bounds[0][slot], node.bounds[1][slot], node.bounds[2][slot]},
-                     {node.bounds[3][slot], node.bounds[4][slot], node.bounds[5][slot]}};
-    if (!child.is_empty()) root.extend(child);
-  }
+  const Aabb root = bvh.bounds();
   const double root_area = root.half_area();
   if (!(root_area > 0)) return 0.0;
   return sah_cost_of(bvh, 0, root, traversal_cost, triangle_cost) / root_area;

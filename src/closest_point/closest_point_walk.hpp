@@ -56,7 +56,6 @@ TrianglePoint closest_on_triangle(Point3 p, Point3 a, Point3 b, Point3 c) {
 
 constexpr double kPruneMargin = 1.0 + 0x1p-16;
 
-
 // The wide kernels' SIMD helpers (GCC/Clang vector extensions over SSE2 or
 // AVX2, or scalar code off x86).
 namespace simd {

@@ -87,6 +87,11 @@ struct alignas(32) WideNode {
   float bounds[6][Width];
   std::uint32_t child[Width];
 
+  // The box of one slot (empty for an unused one).
+  Aabb child_bounds(int slot) const {
+    return {{bounds[0][slot], bounds[1][slot], bounds[2][slot]}, {bounds[3][slot], bounds[4][slot], bounds[5][slot]}};
+  }
+
   static constexpr int width = Width;
 };
 static_assert(sizeof(WideNode<4>) == 128 && sizeof(WideNode<8>) == 224);
@@ -132,6 +137,16 @@ struct WideBvh {
   unsigned max_depth = 0;               // of the wide tree; the root has depth 0
 
   bool empty() const { return blocks.empty(); }
+  // The tree's box: the union of the root's child boxes (empty for an empty tree).
+  Aabb bounds() const {
+    Aabb box;
+    if (empty()) return box;
+    for (int slot = 0; slot < Width; ++slot) {
+      const Aabb child = node(0).child_bounds(slot);
+      if (!child.is_empty()) box.extend(child);
+    }
+    return box;
+  }
   const WideNode<Width>& node(std::uint32_t ref) const {
     return *std::launder(reinterpret_cast<const WideNode<Width>*>(blocks.data() + ref));
   }
