@@ -19,7 +19,6 @@ add_library(rtaccel
   bvh/bvh2.cpp
   bvh/huge_pages.cpp
   bvh/refit.cpp
-  bvh/reinsertion_optimizer.cpp
   bvh/bvh2_accelerator.cpp
   bvh/wide_bvh.cpp
   bvh/wide_collapse.cpp

@@ -4,14 +4,12 @@
 #include <memory>
 #include <span>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include "../structure_accelerator.hpp"
 #include "rtaccel/bvh/binned_sah_builder.hpp"
 #include "rtaccel/bvh/morton_builder.hpp"
 #include "rtaccel/bvh/refit.hpp"
-#include "rtaccel/bvh/reinsertion_optimizer.hpp"
 #include "rtaccel/bvh/wide_bvh.hpp"
 #include "ordered_batch.hpp"
 #include "wide_kernels.hpp"
@@ -154,33 +152,16 @@ std::unique_ptr<Accelerator> wide_accelerator(WideBvh<Width> bvh, std::size_t me
       WideTracer<Width>{std::move(bvh), wide_kernels<Width>(isa, bvh.leaves), std::move(mesh)}, options, std::move(stats));
 }
 
-// The binary tree a wide BVH collapses: options.wide_builder's builder,
-// optimised by reinsertion where its name ends in "-reinsertion".
-Bvh2 build_binary_for_wide(const TriangleMesh& mesh, const BuildOptions& options) {
-  constexpr std::string_view kReinsertion = "-reinsertion";
-  std::string_view builder = options.wide_builder;
-  const bool reinsert = builder.ends_with(kReinsertion);
-  if (reinsert) builder.remove_suffix(kReinsertion.size());
-  if (builder != "sah" && builder != "morton")
-    throw InvalidOptions("wide_builder must be sah, morton, sah-reinsertion or morton-reinsertion, got '" +
-                         options.wide_builder + "'");
+template <int Width>
+WideBvh<Width> build_wide(const TriangleMesh& mesh, const BuildOptions& options, WideLeaves leaves) {
+  if (options.wide_builder != "sah" && options.wide_builder != "morton")
+    throw InvalidOptions("wide_builder must be sah or morton, got '" + options.wide_builder + "'");
   // Morton leaves of up to two packs: against leaves of one, measured on
   // armadillo, bunny00, refined_elephant and the 1M soups, the build took
   // 0.6x as long, the tree 0.75x the bytes, and traced 1.0–1.1x as fast.
-  Bvh2 binary = builder == "morton" ? MortonBuilder(options, 2 * kPackWidth).build(mesh)
-                                    : BinnedSahBuilder(options, kPackWidth).build(mesh);
-  if (reinsert) {
-    ReinsertionOptions reinsertion;
-    reinsertion.max_depth = options.max_depth;
-    reinsertion.threads = options.threads;
-    optimize_by_reinsertion(binary, reinsertion);
-  }
-  return binary;
-}
-
-template <int Width>
-WideBvh<Width> build_wide(const TriangleMesh& mesh, const BuildOptions& options, WideLeaves leaves) {
-  return collapse_to_wide<Width>(build_binary_for_wide(mesh, options), leaves);
+  return collapse_to_wide<Width>(options.wide_builder == "morton" ? MortonBuilder(options, 2 * kPackWidth).build(mesh)
+                                                                  : BinnedSahBuilder(options, kPackWidth).build(mesh),
+                                 leaves);
 }
 
 double elapsed_ms(std::chrono::steady_clock::time_point start) {

@@ -109,9 +109,8 @@ void add_build_options(CLI::App& app, BuildOptions& options, bool with_accel) {
       ->capture_default_str();
   app.add_option("--wide-builder", options.wide_builder,
                  "bvh4/bvh8: the binary tree under the wide one: sah (binned SAH) or morton (a linear BVH: "
-                 "several times faster to build, slower to trace); with -reinsertion, that tree optimised by "
-                 "moving subtrees (slower to build, faster to trace)")
-      ->check(CLI::IsMember({"sah", "morton", "sah-reinsertion", "morton-reinsertion"}))
+                 "several times faster to build, slower to trace)")
+      ->check(CLI::IsMember({"sah", "morton"}))
       ->capture_default_str();
   app.add_option("--grid-lambda", options.grid_lambda,
                  "Grid: about this many cells per triangle")
