@@ -13,6 +13,7 @@ add_library(rtaccel
   bvh/parallel_build.cpp
   bvh/binned_sah_builder.cpp
   bvh/morton_builder.cpp
+  bvh/morton_order.cpp
   bvh/sweep_sah_builder.cpp
   bvh/spatial_split_builder.cpp
   bvh/spatial_split_binning.cpp
