@@ -140,8 +140,8 @@ Json run_builders(const std::string& name, const TriangleMesh& mesh, const Bench
   const BuildersConfig& builders = config.builders;
   if (builders.threads.empty() || builders.repeat == 0)
     throw InvalidOptions("builders: at least one thread count and one repeat");
-  std::vector<Contender> contenders = {wide_contender(mesh, config, "sah"), wide_contender(mesh, config, "ploc"),
-                                       wide_contender(mesh, config, "morton"), wide_contender(mesh, config, "sah", true)};
+  std::vector<Contender> contenders = {wide_contender(mesh, config, "sah"), wide_contender(mesh, config, "morton"),
+                                       wide_contender(mesh, config, "sah", true)};
   if (embree_available())
     for (const char* quality : {"low", "medium", "high"}) contenders.push_back(embree_contender(mesh, quality));
 

@@ -14,7 +14,6 @@ add_library(rtaccel
   bvh/binned_sah_builder.cpp
   bvh/morton_builder.cpp
   bvh/morton_order.cpp
-  bvh/ploc_builder.cpp
   bvh/sweep_sah_builder.cpp
   bvh/spatial_split_builder.cpp
   bvh/spatial_split_binning.cpp

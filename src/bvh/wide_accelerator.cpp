@@ -9,7 +9,6 @@
 #include "../structure_accelerator.hpp"
 #include "rtaccel/bvh/binned_sah_builder.hpp"
 #include "rtaccel/bvh/morton_builder.hpp"
-#include "rtaccel/bvh/ploc_builder.hpp"
 #include "rtaccel/bvh/refit.hpp"
 #include "rtaccel/bvh/wide_bvh.hpp"
 #include "ordered_batch.hpp"
@@ -153,20 +152,16 @@ std::unique_ptr<Accelerator> wide_accelerator(WideBvh<Width> bvh, std::size_t me
       WideTracer<Width>{std::move(bvh), wide_kernels<Width>(isa, bvh.leaves), std::move(mesh)}, options, std::move(stats));
 }
 
-// The binary tree a wide BVH collapses, by options.wide_builder.
-Bvh2 build_binary_for_wide(const TriangleMesh& mesh, const BuildOptions& options) {
+template <int Width>
+WideBvh<Width> build_wide(const TriangleMesh& mesh, const BuildOptions& options, WideLeaves leaves) {
+  if (options.wide_builder != "sah" && options.wide_builder != "morton")
+    throw InvalidOptions("wide_builder must be sah or morton, got '" + options.wide_builder + "'");
   // Morton leaves of up to two packs: against leaves of one, measured on
   // armadillo, bunny00, refined_elephant and the 1M soups, the build took
   // 0.6x as long, the tree 0.75x the bytes, and traced 1.0–1.1x as fast.
-  if (options.wide_builder == "morton") return MortonBuilder(options, 2 * kPackWidth).build(mesh);
-  if (options.wide_builder == "ploc") return PlocBuilder(options, kPackWidth).build(mesh);
-  if (options.wide_builder == "sah") return BinnedSahBuilder(options, kPackWidth).build(mesh);
-  throw InvalidOptions("wide_builder must be sah, ploc or morton, got '" + options.wide_builder + "'");
-}
-
-template <int Width>
-WideBvh<Width> build_wide(const TriangleMesh& mesh, const BuildOptions& options, WideLeaves leaves) {
-  return collapse_to_wide<Width>(build_binary_for_wide(mesh, options), leaves);
+  return collapse_to_wide<Width>(options.wide_builder == "morton" ? MortonBuilder(options, 2 * kPackWidth).build(mesh)
+                                                                  : BinnedSahBuilder(options, kPackWidth).build(mesh),
+                                 leaves);
 }
 
 double elapsed_ms(std::chrono::steady_clock::time_point start) {

@@ -108,9 +108,9 @@ void add_build_options(CLI::App& app, BuildOptions& options, bool with_accel) {
       ->check(CLI::IsMember({"auto", "portable", "avx2", "avx512"}))
       ->capture_default_str();
   app.add_option("--wide-builder", options.wide_builder,
-                 "bvh4/bvh8: the binary tree under the wide one: sah (binned SAH), ploc (bottom-up "
-                 "clustering: faster to build) or morton (a linear BVH: fastest to build, slowest to trace)")
-      ->check(CLI::IsMember({"sah", "ploc", "morton"}))
+                 "bvh4/bvh8: the binary tree under the wide one: sah (binned SAH) or morton (a linear BVH: "
+                 "several times faster to build, slower to trace)")
+      ->check(CLI::IsMember({"sah", "morton"}))
       ->capture_default_str();
   app.add_option("--grid-lambda", options.grid_lambda,
                  "Grid: about this many cells per triangle")
