@@ -17,11 +17,12 @@ BuildPrimitive primitive_of(const TriangleMesh& mesh, std::size_t i) {
 }  // namespace
 
 std::vector<BuildPrimitive> make_build_primitives(const TriangleMesh& mesh) {
-  const MeshValidation validation = mesh.validate();
+  // One pass: each triangle classified and, if valid, boxed while its
+  // corners are in cache.
   std::vector<BuildPrimitive> primitives;
-  reserve_on_huge_pages(primitives, validation.valid);
+  reserve_on_huge_pages(primitives, mesh.indices.size());
   for (std::size_t i = 0; i < mesh.indices.size(); ++i)
-    if (validation.flags[i] == TriangleFlag::valid) primitives.push_back(primitive_of(mesh, i));
+    if (mesh.classify(i) == TriangleFlag::valid) primitives.push_back(primitive_of(mesh, i));
   return primitives;
 }
 
