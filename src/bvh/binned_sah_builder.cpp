@@ -147,48 +147,28 @@ inline Lanes centroid_of(const BuildPrimitive& primitive) {
   return centroid_lanes(load_lanes(primitive, kMinOffset), load_lanes(primitive, kMaxOffset));
 }
 
-// Partitions by goes_left(centroid lanes) in place, in exactly the element
-// order of libstdc++'s std::partition (a two-ended swap scan), which this
-// builder used before, so the trees are unchanged; on the way it gathers
-// each side's centroid box, computing each primitive's centroid once.
-// Returns the left size.
+// Partitions by goes_left(centroid lanes) (partition_branch_free) and
+// returns the left size, gathering each side's centroid box on the way, each
+// centroid computed once.
 template <class GoesLeft>
 std::size_t partition_primitives(std::span<BuildPrimitive> primitives, GoesLeft&& goes_left, Aabb& left_centroids,
                                  Aabb& right_centroids) {
   CentroidLanes left, right;
-  std::size_t first = 0, last = primitives.size();
-  for (;;) {
-    Lanes first_centroid;
-    for (;;) {
-      if (first == last) {
-        left_centroids = left.box();
-        right_centroids = right.box();
-        return first;
-      }
-      first_centroid = centroid_of(primitives[first]);
-      if (!goes_left(first_centroid)) break;
-      left.extend(first_centroid);
-      ++first;
-    }
-    right.extend(first_centroid);
-    --last;
-    for (;;) {
-      if (first == last) {
-        left_centroids = left.box();
-        right_centroids = right.box();
-        return first;
-      }
-      const Lanes last_centroid = centroid_of(primitives[last]);
-      if (goes_left(last_centroid)) {
-        left.extend(last_centroid);
-        break;
-      }
-      right.extend(last_centroid);
-      --last;
-    }
-    std::swap(primitives[first], primitives[last]);
-    ++first;
-  }
+  const Lanes none = Lanes{} + std::numeric_limits<float>::infinity();
+  const std::size_t left_count = partition_branch_free(primitives, [&](const BuildPrimitive& primitive) {
+    const Lanes centroid = centroid_of(primitive);
+    const bool goes = goes_left(centroid);
+    // The centroid on its side, and +-infinity (no change) on the other.
+    const IntLanes mask = IntLanes{} - std::int32_t(goes);
+    left.min = lanes_min(left.min, mask ? centroid : none);
+    left.max = lanes_max(left.max, mask ? centroid : -none);
+    right.min = lanes_min(right.min, mask ? none : centroid);
+    right.max = lanes_max(right.max, mask ? -none : centroid);
+    return goes;
+  });
+  left_centroids = left.box();
+  right_centroids = right.box();
+  return left_count;
 }
 
 class SahSplitPolicy {

@@ -155,9 +155,11 @@ class SpatialSplitBuild {
       used = left.size() + right.size() - size;
     } else if (object.axis >= 0) {
       if (!must_split && !(object.cost < leaf_cost)) return false;  // the spatial split was the cheaper one
-      const auto middle = std::partition(references.begin(), references.end(), [&](const Reference& reference) {
+      const auto goes_left = [&](const Reference& reference) {
         return object.binning.bin_of(reference.centroid()[object.axis]) < object.bin;
-      });
+      };
+      const auto middle =
+          references.begin() + std::ptrdiff_t(partition_branch_free(std::span<Reference>(references), goes_left));
       left.assign(references.begin(), middle);
       right.assign(middle, references.end());
     } else {

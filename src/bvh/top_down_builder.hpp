@@ -121,6 +121,28 @@ std::vector<BuildPrimitive> make_build_primitives(const TriangleMesh& mesh, bool
 // ---------------------------------------------------------------------------
 // Node bounds and splits.
 
+// Partitions `items` in place so that those for which goes_left(item) is
+// true come first; returns how many. Branch-free: Lomuto's scheme with an
+// unconditional swap (Edelkamp and Weiss 2016, "BlockQuicksort"), since which
+// side an item takes is unpredictable near the top of a tree, and a
+// mispredicted branch per item costs more than the swap. goes_left sees
+// every item once, in order, so it may gather per-side data on the way.
+// The builders share it, so that their trees agree item for item.
+template <class T, class GoesLeft>
+std::size_t partition_branch_free(std::span<T> items, GoesLeft&& goes_left) {
+  std::size_t left = 0;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const bool goes = goes_left(items[i]);
+    // items[left, i) all go right: swapping i into the first of them keeps
+    // them on the right when item i goes right too.
+    const T moved = items[i];
+    items[i] = items[left];
+    items[left] = moved;
+    left += goes;
+  }
+  return left;
+}
+
 // What a split policy knows of a node before it splits it.
 struct NodeBounds {
   Aabb bounds;     // union of the primitives' boxes
