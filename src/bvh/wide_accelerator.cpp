@@ -14,6 +14,7 @@
 #include "ordered_batch.hpp"
 #include "wide_kernels.hpp"
 #include "wide_serialize.hpp"
+#include "wide_shape.hpp"
 
 namespace rtaccel::bvh {
 
@@ -101,31 +102,22 @@ struct WideTracer {
 // The accelerator over a built or loaded tree, with its statistics.
 // mesh: the compact layout's (shared or copied) mesh; mesh_copy_bytes: what
 // the structure's own copy of it takes (0 when it shares the caller's).
+// shape: the tree's, with options' SAH constants (from the collapse, or
+// measure_wide_shape).
 template <int Width>
-std::unique_ptr<Accelerator> wide_accelerator(WideBvh<Width> bvh, std::size_t mesh_triangles, WideIsa isa,
-                                              const BuildOptions& options, double build_ms,
+std::unique_ptr<Accelerator> wide_accelerator(WideBvh<Width> bvh, const WideShape& shape, std::size_t mesh_triangles,
+                                              WideIsa isa, const BuildOptions& options, double build_ms,
                                               std::shared_ptr<const TriangleMesh> mesh = nullptr,
                                               std::size_t mesh_copy_bytes = 0) {
   AccelStats stats;
   stats.accel = "bvh" + std::to_string(Width) + (mesh != nullptr ? "-compact" : "");
   stats.triangles = mesh_triangles;
   stats.valid_triangles = bvh.triangle_references;
-  std::size_t leaves = 0, leaf_triangles = 0, max_leaf = 0;
-  for (std::uint32_t node_block : bvh.node_blocks) {
-    const WideNode<Width>& node = bvh.node(node_block);
-    for (int slot = 0; slot < Width; ++slot) {
-      if (!ChildRef::is_leaf(node.child[slot]) || node.bounds[0][slot] > node.bounds[3][slot]) continue;
-      const std::size_t triangles = bvh.leaf_triangles(node.child[slot]);
-      ++leaves;
-      leaf_triangles += triangles;
-      max_leaf = std::max(max_leaf, triangles);
-    }
-  }
-  stats.leaves = leaves;
-  stats.nodes = bvh.node_blocks.size() + leaves;  // AccelStats counts leaves as nodes
+  stats.leaves = shape.leaves;
+  stats.nodes = bvh.node_blocks.size() + shape.leaves;  // AccelStats counts leaves as nodes
   stats.max_depth = bvh.max_depth;
-  stats.mean_leaf_triangles = leaves == 0 ? 0.0 : double(leaf_triangles) / double(leaves);
-  stats.max_leaf_triangles = max_leaf;
+  stats.mean_leaf_triangles = shape.leaves == 0 ? 0.0 : double(shape.leaf_triangles) / double(shape.leaves);
+  stats.max_leaf_triangles = shape.max_leaf_triangles;
   stats.bytes_per_node = sizeof(WideNode<Width>);
   stats.node_bytes = bvh.node_blocks.size() * sizeof(WideNode<Width>);
   // A pack's ids map leaf order back to mesh triangles; the rest is vertices.
@@ -142,7 +134,7 @@ std::unique_ptr<Accelerator> wide_accelerator(WideBvh<Width> bvh, std::size_t me
   }
   // The list of the nodes' blocks (statistics, refit, saving) is the tree's too.
   stats.index_bytes += bvh.node_blocks.size() * sizeof(std::uint32_t);
-  stats.sah_cost = wide_sah_cost(bvh, options.sah_traversal_cost, options.sah_triangle_cost);
+  stats.sah_cost = shape.sah_cost;
   stats.sah_traversal_cost = options.sah_traversal_cost;
   stats.sah_triangle_cost = options.sah_triangle_cost;
   stats.build_ms = build_ms;
@@ -153,7 +145,8 @@ std::unique_ptr<Accelerator> wide_accelerator(WideBvh<Width> bvh, std::size_t me
 }
 
 template <int Width>
-WideBvh<Width> build_wide(const TriangleMesh& mesh, const BuildOptions& options, WideLeaves leaves) {
+WideBvh<Width> build_wide(const TriangleMesh& mesh, const BuildOptions& options, WideLeaves leaves,
+                          WideShape& shape) {
   if (options.wide_builder != "sah" && options.wide_builder != "morton")
     throw InvalidOptions("wide_builder must be sah or morton, got '" + options.wide_builder + "'");
   // Morton leaves of up to two packs: against leaves of one, measured on
@@ -161,7 +154,7 @@ WideBvh<Width> build_wide(const TriangleMesh& mesh, const BuildOptions& options,
   // 0.6x as long, the tree 0.75x the bytes, and traced 1.0–1.1x as fast.
   return collapse_to_wide<Width>(options.wide_builder == "morton" ? MortonBuilder(options, 2 * kPackWidth).build(mesh)
                                                                   : BinnedSahBuilder(options, kPackWidth).build(mesh),
-                                 leaves);
+                                 leaves, options.sah_traversal_cost, options.sah_triangle_cost, shape);
 }
 
 double elapsed_ms(std::chrono::steady_clock::time_point start) {
@@ -174,8 +167,9 @@ template <int Width>
 std::unique_ptr<Accelerator> make_wide_accelerator(const TriangleMesh& mesh, const BuildOptions& options) {
   const WideIsa isa = resolve_wide_isa(options.wide_isa);
   const auto start = std::chrono::steady_clock::now();
-  WideBvh<Width> bvh = build_wide<Width>(mesh, options, WideLeaves::vertex_packs);
-  return wide_accelerator<Width>(std::move(bvh), mesh.triangle_count(), isa, options, elapsed_ms(start));
+  WideShape shape;
+  WideBvh<Width> bvh = build_wide<Width>(mesh, options, WideLeaves::vertex_packs, shape);
+  return wide_accelerator<Width>(std::move(bvh), shape, mesh.triangle_count(), isa, options, elapsed_ms(start));
 }
 
 template <int Width>
@@ -184,11 +178,12 @@ std::unique_ptr<Accelerator> make_compact_wide_accelerator(std::shared_ptr<const
   if (mesh == nullptr) throw InvalidOptions("a compact structure needs a mesh, got a null pointer");
   const WideIsa isa = resolve_wide_isa(options.wide_isa);
   const auto start = std::chrono::steady_clock::now();
-  WideBvh<Width> bvh = build_wide<Width>(*mesh, options, WideLeaves::index_packs);
+  WideShape shape;
+  WideBvh<Width> bvh = build_wide<Width>(*mesh, options, WideLeaves::index_packs, shape);
   bvh.positions = mesh->positions.data();
   bvh.indices = mesh->indices.data();
   const std::size_t triangles = mesh->triangle_count();  // before the move below
-  return wide_accelerator<Width>(std::move(bvh), triangles, isa, options, elapsed_ms(start), std::move(mesh),
+  return wide_accelerator<Width>(std::move(bvh), shape, triangles, isa, options, elapsed_ms(start), std::move(mesh),
                                  mesh_copy_bytes);
 }
 
@@ -197,7 +192,8 @@ std::unique_ptr<Accelerator> load_wide_accelerator(std::span<const std::byte> by
   const WideIsa isa = resolve_wide_isa(options.wide_isa);
   LoadedWide facts;
   WideBvh<Width> bvh = load_wide<Width>(bytes, facts);
-  return wide_accelerator<Width>(std::move(bvh), facts.mesh_triangles, isa, options, 0.0);
+  const WideShape shape = measure_wide_shape(bvh, options.sah_traversal_cost, options.sah_triangle_cost);
+  return wide_accelerator<Width>(std::move(bvh), shape, facts.mesh_triangles, isa, options, 0.0);
 }
 
 template std::unique_ptr<Accelerator> make_wide_accelerator<4>(const TriangleMesh&, const BuildOptions&);

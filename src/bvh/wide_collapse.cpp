@@ -7,6 +7,7 @@
 
 #include "huge_pages.hpp"
 #include "top_down_builder.hpp"
+#include "wide_shape.hpp"
 #include "rtaccel/bvh/wide_bvh.hpp"
 
 namespace rtaccel::bvh {
@@ -16,7 +17,9 @@ namespace {
 template <int Width>
 class WideCollapser {
  public:
-  WideCollapser(const Bvh2& binary, WideBvh<Width>& wide) : binary_(binary), wide_(wide) {}
+  WideCollapser(const Bvh2& binary, WideBvh<Width>& wide, float traversal_cost, float triangle_cost,
+                WideShape& shape)
+      : binary_(binary), wide_(wide), traversal_cost_(traversal_cost), triangle_cost_(triangle_cost), shape_(shape) {}
 
   void run() {
     if (binary_.nodes.empty()) return;
@@ -34,18 +37,40 @@ class WideCollapser {
                               WideBvh<Width>::kNodeBlocks);
     // The root becomes the wide root's only child when it is a leaf, so
     // the kernel always starts at a node.
+    ChildCosts root_costs;
     if (binary_.nodes[0].is_leaf()) {
       const std::uint32_t root = new_node();
-      set_child(root, 0, binary_.nodes[0].bounds(), make_leaf(0, 1));
-      return;
+      const Aabb bounds = binary_.nodes[0].bounds();
+      root_costs.count = 1;
+      set_child(root, 0, bounds, make_leaf(subtree_first_[0], subtree_triangles_[0], 1, bounds, root_costs.cost[0]));
+    } else {
+      collapse(0, 0, root_costs);
     }
-    collapse(0, 0);
+    // wide_sah_cost's sum, term by term in its order, so the same double.
+    const Aabb root_bounds = wide_.bounds();
+    const double root_area = root_bounds.half_area();
+    shape_.sah_cost = root_area > 0 ? node_cost(root_bounds, root_costs) / root_area : 0.0;
   }
 
  private:
+  // The SAH costs of a node's children, by slot (sah_cost_of's terms).
+  struct ChildCosts {
+    double cost[Width] = {};
+    int count = 0;
+  };
+  // A node's SAH cost as sah_cost_of sums it: its traversal, then its
+  // children in slot order.
+  double node_cost(const Aabb& bounds, const ChildCosts& children) const {
+    const double area = bounds.half_area();
+    double cost = area * traversal_cost_;
+    for (int slot = 0; slot < children.count; ++slot) cost += children.cost[slot];
+    return cost;
+  }
+
   // Creates the wide node for the inner BVH2 node `binary_index`, then its
-  // subtrees, in depth-first order; returns its index.
-  std::uint32_t collapse(std::uint32_t binary_index, unsigned depth) {
+  // subtrees, in depth-first order; returns its index, with its children's
+  // SAH costs in `costs`.
+  std::uint32_t collapse(std::uint32_t binary_index, unsigned depth, ChildCosts& costs) {
     wide_.max_depth = std::max(wide_.max_depth, depth);
     std::uint32_t children[Width];
     int count = 0;
@@ -78,12 +103,21 @@ class WideCollapser {
     const std::uint32_t index = new_node();
     // Leaves first, so that their packs follow this node in memory; then
     // the inner children's subtrees.
-    for (int slot = 0; slot < count; ++slot)
-      if (becomes_leaf(children[slot]))
-        set_child(index, slot, binary_.nodes[children[slot]].bounds(), make_leaf(children[slot], depth + 1));
-    for (int slot = 0; slot < count; ++slot)
-      if (!becomes_leaf(children[slot]))
-        set_child(index, slot, binary_.nodes[children[slot]].bounds(), collapse(children[slot], depth + 1));
+    costs.count = count;
+    for (int slot = 0; slot < count; ++slot) {
+      if (!becomes_leaf(children[slot])) continue;
+      const Aabb bounds = binary_.nodes[children[slot]].bounds();
+      set_child(index, slot, bounds,
+                make_leaf(subtree_first_[children[slot]], subtree_triangles_[children[slot]], depth + 1, bounds,
+                          costs.cost[slot]));
+    }
+    for (int slot = 0; slot < count; ++slot) {
+      if (becomes_leaf(children[slot])) continue;
+      const Aabb bounds = binary_.nodes[children[slot]].bounds();
+      ChildCosts grandchildren;
+      set_child(index, slot, bounds, collapse(children[slot], depth + 1, grandchildren));
+      costs.cost[slot] = node_cost(bounds, grandchildren);
+    }
     return index;
   }
 
@@ -149,16 +183,20 @@ class WideCollapser {
     return binary_.nodes[binary_index].is_leaf() || subtree_triangles_[binary_index] <= kPackWidth;
   }
 
-  // Packs a BVH2 subtree's triangles. A leaf too large for one reference
-  // (only when max_depth cut the build short) becomes a subtree of wide
-  // nodes over slices of it.
-  std::uint32_t make_leaf(std::uint32_t binary_index, unsigned depth) {
-    return make_leaf(subtree_first_[binary_index], subtree_triangles_[binary_index], depth);
-  }
-  std::uint32_t make_leaf(std::uint32_t first, std::uint32_t count, unsigned depth) {
+  // Packs a BVH2 subtree's triangles; `cost` receives the SAH cost of the
+  // reference with the box its parent stores for it. A leaf too large for
+  // one reference (only when max_depth cut the build short) becomes a
+  // subtree of wide nodes over slices of it.
+  std::uint32_t make_leaf(std::uint32_t first, std::uint32_t count, unsigned depth, const Aabb& bounds,
+                          double& cost) {
     const std::uint32_t packs = (count + kPackWidth - 1) / kPackWidth;
     if (packs <= ChildRef::kMaxPacksPerLeaf) {
       wide_.max_depth = std::max(wide_.max_depth, depth);
+      ++shape_.leaves;
+      shape_.leaf_triangles += count;
+      shape_.max_leaf_triangles = std::max<std::size_t>(shape_.max_leaf_triangles, count);
+      const double area = bounds.half_area();
+      cost = area * triangle_cost_ * double(packs * kPackWidth);
       if (wide_.leaves == WideLeaves::index_packs) return make_index_leaf(first, count, packs);
       const auto first_pack = static_cast<std::uint32_t>(wide_.blocks.size());
       if (wide_.blocks.size() > ChildRef::kMaxFirstPack)
@@ -190,18 +228,22 @@ class WideCollapser {
     // Width slices of whole packs; each slice's box is its triangles' padded bounds.
     const std::uint32_t index = new_node();
     const std::uint32_t slice = ((packs + Width - 1) / Width) * kPackWidth;
+    ChildCosts slices;
     int slot = 0;
     for (std::uint32_t begin = first; begin < first + count; begin += slice, ++slot) {
       const std::uint32_t slice_count = std::min(slice, first + count - begin);
-      Aabb bounds;
+      Aabb slice_bounds;
       for (std::uint32_t i = begin; i < begin + slice_count; ++i) {
-        bounds.extend(binary_.triangles[i].v0);
-        bounds.extend(binary_.triangles[i].v1);
-        bounds.extend(binary_.triangles[i].v2);
+        slice_bounds.extend(binary_.triangles[i].v0);
+        slice_bounds.extend(binary_.triangles[i].v1);
+        slice_bounds.extend(binary_.triangles[i].v2);
       }
-      const std::uint32_t ref = make_leaf(begin, slice_count, depth + 1);
-      set_child(index, slot, padded_node_bounds(bounds), ref);
+      const Aabb stored = padded_node_bounds(slice_bounds);
+      const std::uint32_t ref = make_leaf(begin, slice_count, depth + 1, stored, slices.cost[slot]);
+      set_child(index, slot, stored, ref);
     }
+    slices.count = slot;
+    cost = node_cost(bounds, slices);
     return index;
   }
 
@@ -232,6 +274,8 @@ class WideCollapser {
 
   const Bvh2& binary_;
   WideBvh<Width>& wide_;
+  float traversal_cost_, triangle_cost_;
+  WideShape& shape_;
   bool half_block_free_ = false;  // index packs: the last block's second half holds no pack yet
   std::vector<std::uint32_t> subtree_triangles_, subtree_first_;
 };
@@ -256,11 +300,36 @@ double sah_cost_of(const WideBvh<Width>& bvh, std::uint32_t ref, const Aabb& bou
 }  // namespace
 
 template <int Width>
-WideBvh<Width> collapse_to_wide(const Bvh2& binary, WideLeaves leaves) {
+WideBvh<Width> collapse_to_wide(const Bvh2& binary, WideLeaves leaves, float traversal_cost, float triangle_cost,
+                                WideShape& shape) {
   WideBvh<Width> wide;
   wide.leaves = leaves;
-  WideCollapser<Width>(binary, wide).run();
+  shape = {};
+  WideCollapser<Width>(binary, wide, traversal_cost, triangle_cost, shape).run();
   return wide;
+}
+
+template <int Width>
+WideBvh<Width> collapse_to_wide(const Bvh2& binary, WideLeaves leaves) {
+  WideShape shape;
+  return collapse_to_wide<Width>(binary, leaves, 1.0f, 1.0f, shape);
+}
+
+template <int Width>
+WideShape measure_wide_shape(const WideBvh<Width>& bvh, float traversal_cost, float triangle_cost) {
+  WideShape shape;
+  for (std::uint32_t node_block : bvh.node_blocks) {
+    const WideNode<Width>& node = bvh.node(node_block);
+    for (int slot = 0; slot < Width; ++slot) {
+      if (!ChildRef::is_leaf(node.child[slot]) || node.child_bounds(slot).is_empty()) continue;
+      const std::size_t triangles = bvh.leaf_triangles(node.child[slot]);
+      ++shape.leaves;
+      shape.leaf_triangles += triangles;
+      shape.max_leaf_triangles = std::max(shape.max_leaf_triangles, triangles);
+    }
+  }
+  shape.sah_cost = wide_sah_cost(bvh, traversal_cost, triangle_cost);
+  return shape;
 }
 
 template <int Width>
@@ -274,6 +343,10 @@ double wide_sah_cost(const WideBvh<Width>& bvh, float traversal_cost, float tria
 
 template WideBvh<4> collapse_to_wide<4>(const Bvh2&, WideLeaves);
 template WideBvh<8> collapse_to_wide<8>(const Bvh2&, WideLeaves);
+template WideBvh<4> collapse_to_wide<4>(const Bvh2&, WideLeaves, float, float, WideShape&);
+template WideBvh<8> collapse_to_wide<8>(const Bvh2&, WideLeaves, float, float, WideShape&);
+template WideShape measure_wide_shape<4>(const WideBvh<4>&, float, float);
+template WideShape measure_wide_shape<8>(const WideBvh<8>&, float, float);
 template double wide_sah_cost<4>(const WideBvh<4>&, float, float);
 template double wide_sah_cost<8>(const WideBvh<8>&, float, float);
 

@@ -14,6 +14,7 @@
 #include "rtaccel/gen/scene_generators.hpp"
 #include "rtaccel/naive/naive.hpp"
 #include "test_support.hpp"
+#include "bvh/wide_shape.hpp"
 
 namespace rtaccel {
 namespace {
@@ -112,6 +113,47 @@ TEST(WideBvhCollapse, InvariantsOnGeneratedScenes) {
   for (const TriangleMesh& mesh : {gen::uniform_triangles(3000, 1), gen::clustered_triangles(3000, 2)}) {
     check_invariants<4>(mesh, options);
     check_invariants<8>(mesh, options);
+  }
+}
+
+// The statistics a build gathers while it collapses equal a walk over the
+// finished tree: leaf counts exactly, the SAH cost to the bit (a saved and
+// reloaded structure must report what the built one did).
+template <int Width>
+void check_shape_matches_walk(const TriangleMesh& mesh, const BuildOptions& options, bvh::WideLeaves leaves,
+                              const std::string& what) {
+  const bvh::Bvh2 binary = bvh::BinnedSahBuilder(options, bvh::kPackWidth).build(mesh);
+  bvh::WideShape gathered;
+  const WideBvh<Width> wide = bvh::collapse_to_wide<Width>(binary, leaves, options.sah_traversal_cost,
+                                                           options.sah_triangle_cost, gathered);
+  const bvh::WideShape walked = bvh::measure_wide_shape(wide, options.sah_traversal_cost, options.sah_triangle_cost);
+  EXPECT_EQ(gathered.leaves, walked.leaves) << what;
+  EXPECT_EQ(gathered.leaf_triangles, walked.leaf_triangles) << what;
+  EXPECT_EQ(gathered.max_leaf_triangles, walked.max_leaf_triangles) << what;
+  EXPECT_EQ(gathered.sah_cost, walked.sah_cost) << what;
+  EXPECT_EQ(walked.sah_cost, bvh::wide_sah_cost(wide, options.sah_traversal_cost, options.sah_triangle_cost)) << what;
+  EXPECT_GT(walked.leaves, 0u) << what;
+}
+
+TEST(WideBvhCollapse, GatheredShapeEqualsAWalkOverTheTree) {
+  TriangleMesh one;
+  one.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  one.indices = {{0, 1, 2}};
+  const std::vector<TriangleMesh> meshes = {gen::uniform_triangles(3000, 4), gen::clustered_triangles(3000, 5), one};
+  for (const unsigned max_depth : {64u, 1u}) {  // 1: oversized leaves become subtrees of slices
+    for (const float traversal_cost : {1.0f, 2.5f}) {
+      BuildOptions options;
+      options.max_depth = max_depth;
+      options.sah_traversal_cost = traversal_cost;
+      options.sah_triangle_cost = 0.7f;
+      for (std::size_t m = 0; m < meshes.size(); ++m) {
+        const std::string what = "mesh " + std::to_string(m) + " max_depth " + std::to_string(max_depth) +
+                                 " traversal cost " + std::to_string(traversal_cost);
+        check_shape_matches_walk<4>(meshes[m], options, bvh::WideLeaves::vertex_packs, "bvh4 " + what);
+        check_shape_matches_walk<8>(meshes[m], options, bvh::WideLeaves::vertex_packs, "bvh8 " + what);
+        check_shape_matches_walk<8>(meshes[m], options, bvh::WideLeaves::index_packs, "bvh8 index packs " + what);
+      }
+    }
   }
 }
 
