@@ -182,6 +182,10 @@ class SahSplitPolicy {
 
   std::optional<NodeSplit> operator()(std::span<BuildPrimitive> primitives, const NodeBounds& node,
                                       bool parallel) const {
+    // One block tests a node this small whole: it stays a leaf, unbinned
+    // (the wide collapse makes any subtree of one block's triangles a
+    // single leaf, so its split would only be undone).
+    if (primitives.size() <= leaf_block_ && primitives.size() <= max_leaf_size_) return std::nullopt;
     const Aabb& centroids = node.centroids;
     Binning binning;
     binning.bins = bins_;

@@ -19,7 +19,8 @@ class BinnedSahBuilder {
   // leaf never holds more triangles, except at max_depth) and max_depth.
   // leaf_block: triangles the leaf test takes at once (the wide BVHs' packs
   // of 4); the SAH counts a leaf's triangles rounded up to whole blocks, as
-  // Embree's builders do, since a part-filled block costs a full test.
+  // Embree's builders do, since a part-filled block costs a full test, and a
+  // node of at most one block's triangles (and sah_max_leaf_size) is a leaf.
   explicit BinnedSahBuilder(const BuildOptions& options, unsigned leaf_block = 1)
       : options_(options), leaf_block_(leaf_block == 0 ? 1 : leaf_block) {}
   Bvh2 build(const TriangleMesh& mesh) const;
