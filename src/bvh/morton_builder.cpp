@@ -97,15 +97,20 @@ void set_bounds(std::vector<Bvh2Node>& nodes, std::span<const BuildPrimitive> pr
 }  // namespace
 
 Bvh2 MortonBuilder::build(const TriangleMesh& mesh) const {
-  const bool parallel = options_.threads != 1;
-  MortonOrder order = sort_along_morton_curve(mesh, options_.threads);
+  // Below this many triangles every pass is too short to share: measured on
+  // armadillo, bunny00 and refined_elephant (52k-89k), two threads built in
+  // 1.0-1.25x one thread's time; uniform 1M built 1.18x faster on two.
+  constexpr std::size_t kSerialBelow = std::size_t{1} << 17;
+  const unsigned threads = mesh.triangle_count() < kSerialBelow ? 1 : options_.threads;
+  const bool parallel = threads != 1;
+  MortonOrder order = sort_along_morton_curve(mesh, threads);
   const std::vector<BuildPrimitive>& primitives = order.primitives;
   const std::vector<std::uint64_t>& codes = order.codes;
   // The shape from the codes alone, then the boxes bottom up: one pass over
   // the primitives, where a top-down split would scan each level again.
   Bvh2 bvh;
   if (primitives.empty()) return bvh;
-  run_build_arena(options_.threads, [&] {
+  run_build_arena(threads, [&] {
     bvh.nodes = build_topology(codes.data(), codes.size(), leaf_size_, options_.max_depth);
     set_bounds(bvh.nodes, primitives, parallel);
     store_leaf_order(mesh, primitives, parallel, bvh);
