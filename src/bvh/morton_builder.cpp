@@ -2,10 +2,8 @@
 
 #include <algorithm>
 #include <bit>
-#include <cmath>
 #include <cstdint>
 #include <span>
-#include <utility>
 #include <vector>
 
 #include "huge_pages.hpp"
@@ -99,7 +97,7 @@ void set_bounds(std::vector<Bvh2Node>& nodes, std::span<const BuildPrimitive> pr
 Bvh2 MortonBuilder::build(const TriangleMesh& mesh) const {
   // Below this many triangles every pass is too short to share: measured on
   // armadillo, bunny00 and refined_elephant (52k-89k), two threads built in
-  // 1.0-1.25x one thread's time; uniform 1M built 1.18x faster on two.
+  // 1.0-1.4x one thread's time; uniform 1M built 1.18x faster on two.
   constexpr std::size_t kSerialBelow = std::size_t{1} << 17;
   const unsigned threads = mesh.triangle_count() < kSerialBelow ? 1 : options_.threads;
   const bool parallel = threads != 1;

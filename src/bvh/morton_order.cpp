@@ -1,5 +1,5 @@
 // Primitives sorted along a Morton curve of their centroids: the first step
-// of MortonBuilder and PlocBuilder.
+// of MortonBuilder.
 #include "morton_order.hpp"
 
 #include <algorithm>

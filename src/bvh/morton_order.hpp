@@ -1,6 +1,6 @@
 // Primitives sorted along a Morton curve (Morton 1966) of their centroids,
 // on a 2^21 grid per axis over the centroids' box: the order MortonBuilder
-// splits and PlocBuilder clusters in.
+// splits.
 #pragma once
 
 #include <cstdint>
