@@ -15,6 +15,7 @@ add_executable(rtaccel_core_tests
   core/sah_builders_test.cpp
   core/spatial_split_test.cpp
   core/wide_bvh_test.cpp
+  core/collapse_plan_test.cpp
   core/ordered_batch_test.cpp
   core/saved_structure_test.cpp
   core/morton_builder_test.cpp

@@ -5,6 +5,7 @@
 #include <new>
 #include <stdexcept>
 
+#include "collapse_plan.hpp"
 #include "huge_pages.hpp"
 #include "top_down_builder.hpp"
 #include "wide_shape.hpp"
@@ -19,11 +20,15 @@ class WideCollapser {
  public:
   WideCollapser(const Bvh2& binary, WideBvh<Width>& wide, float traversal_cost, float triangle_cost,
                 WideShape& shape)
-      : binary_(binary), wide_(wide), traversal_cost_(traversal_cost), triangle_cost_(triangle_cost), shape_(shape) {}
+      : binary_(binary),
+        wide_(wide),
+        traversal_cost_(traversal_cost),
+        triangle_cost_(triangle_cost),
+        shape_(shape),
+        plan_(binary, traversal_cost, triangle_cost) {}
 
   void run() {
     if (binary_.nodes.empty()) return;
-    count_subtrees();
     // Measured: about one pack (5 blocks) per three triangles and one node
     // (up to 7 blocks) per three packs, so 2.5 blocks per triangle leaves
     // room without a reallocation (a copy of the whole tree) at the end.
@@ -38,11 +43,11 @@ class WideCollapser {
     // The root becomes the wide root's only child when it is a leaf, so
     // the kernel always starts at a node.
     ChildCosts root_costs;
-    if (binary_.nodes[0].is_leaf()) {
+    if (plan_.root_is_leaf()) {
       const std::uint32_t root = new_node();
       const Aabb bounds = binary_.nodes[0].bounds();
       root_costs.count = 1;
-      set_child(root, 0, bounds, make_leaf(subtree_first_[0], subtree_triangles_[0], 1, bounds, root_costs.cost[0]));
+      set_child(root, 0, bounds, make_leaf(plan_.first(0), plan_.triangles(0), 1, bounds, root_costs.cost[0]));
     } else {
       collapse(0, 0, root_costs);
     }
@@ -73,46 +78,20 @@ class WideCollapser {
   std::uint32_t collapse(std::uint32_t binary_index, unsigned depth, ChildCosts& costs) {
     wide_.max_depth = std::max(wide_.max_depth, depth);
     std::uint32_t children[Width];
-    int count = 0;
-    const Bvh2Node& node = binary_.nodes[binary_index];
-    children[count++] = node.first_index;
-    children[count++] = node.first_index + 1;
-    while (count < Width) {
-      // Pull up the inner child of largest surface area: the one a random
-      // ray is most likely to enter (Wald et al. 2008).
-      int largest = -1;
-      float largest_area = -1.0f;
-      for (int i = 0; i < count; ++i) {
-        const Bvh2Node& child = binary_.nodes[children[i]];
-        if (becomes_leaf(children[i])) continue;
-        const float area = child.bounds().half_area();
-        if (area > largest_area) {
-          largest_area = area;
-          largest = i;
-        }
-      }
-      if (largest < 0) break;
-      const std::uint32_t first = binary_.nodes[children[largest]].first_index;
-      // The two grandchildren take the pulled-up child's place, keeping the
-      // BVH2's left-to-right order (and so its depth-first leaf order).
-      for (int i = count; i > largest + 1; --i) children[i] = children[i - 1];
-      children[largest] = first;
-      children[largest + 1] = first + 1;
-      ++count;
-    }
+    const int count = plan_.children(binary_index, children);
     const std::uint32_t index = new_node();
     // Leaves first, so that their packs follow this node in memory; then
     // the inner children's subtrees.
     costs.count = count;
     for (int slot = 0; slot < count; ++slot) {
-      if (!becomes_leaf(children[slot])) continue;
+      if (!plan_.is_leaf(children[slot])) continue;
       const Aabb bounds = binary_.nodes[children[slot]].bounds();
       set_child(index, slot, bounds,
-                make_leaf(subtree_first_[children[slot]], subtree_triangles_[children[slot]], depth + 1, bounds,
+                make_leaf(plan_.first(children[slot]), plan_.triangles(children[slot]), depth + 1, bounds,
                           costs.cost[slot]));
     }
     for (int slot = 0; slot < count; ++slot) {
-      if (becomes_leaf(children[slot])) continue;
+      if (plan_.is_leaf(children[slot])) continue;
       const Aabb bounds = binary_.nodes[children[slot]].bounds();
       ChildCosts grandchildren;
       set_child(index, slot, bounds, collapse(children[slot], depth + 1, grandchildren));
@@ -155,32 +134,6 @@ class WideCollapser {
       node.bounds[axis + 3][slot] = bounds.max[axis];
     }
     node.child[slot] = ref;
-  }
-
-  // Triangles under each BVH2 node, and the first of them in leaf order
-  // (a subtree's triangles are contiguous: the nodes are depth-first).
-  void count_subtrees() {
-    const std::size_t n = binary_.nodes.size();
-    resize_on_huge_pages(subtree_triangles_, n);
-    resize_on_huge_pages(subtree_first_, n);
-    for (std::size_t i = n; i-- > 0;) {  // children come after their parent
-      const Bvh2Node& node = binary_.nodes[i];
-      if (node.is_leaf()) {
-        subtree_triangles_[i] = node.triangle_count;
-        subtree_first_[i] = node.first_index;
-      } else {
-        subtree_triangles_[i] = subtree_triangles_[node.first_index] + subtree_triangles_[node.first_index + 1];
-        subtree_first_[i] = subtree_first_[node.first_index];
-      }
-    }
-  }
-
-  // A BVH2 subtree that fits in one pack becomes one leaf: below that size
-  // the binary tree's extra boxes cost more SIMD box tests than the lanes
-  // they would save (a binned-SAH BVH2 has leaves of 1-2 triangles on
-  // average, which would leave most lanes of a pack empty).
-  bool becomes_leaf(std::uint32_t binary_index) const {
-    return binary_.nodes[binary_index].is_leaf() || subtree_triangles_[binary_index] <= kPackWidth;
   }
 
   // Packs a BVH2 subtree's triangles; `cost` receives the SAH cost of the
@@ -277,7 +230,7 @@ class WideCollapser {
   float traversal_cost_, triangle_cost_;
   WideShape& shape_;
   bool half_block_free_ = false;  // index packs: the last block's second half holds no pack yet
-  std::vector<std::uint32_t> subtree_triangles_, subtree_first_;
+  WideCollapsePlan<Width> plan_;
 };
 
 template <int Width>

@@ -182,11 +182,13 @@ struct WideBvh {
 };
 static_assert(sizeof(TrianglePack) % 32 == 0 && sizeof(WideNode<4>) % 32 == 0 && sizeof(WideNode<8>) % 32 == 0);
 
-// Collapses a binary BVH: each wide node takes its BVH2 node's children and
-// repeatedly replaces the inner child of largest surface area by its two
-// children until it has Width children (the pull-up of Wald et al. 2008).
-// Leaves become packs of the given layout (index_packs: the caller sets
-// positions and indices). The BVH2's padded boxes are kept as they are.
+// Collapses a binary BVH into the wide tree of least SAH cost (with the
+// given constants; the overload without them uses 1 and 1): which BVH2
+// nodes become wide nodes, which are pulled up into their ancestors' slots
+// and which subtrees of up to two packs become one leaf, chosen by dynamic
+// programming over the BVH2 (Ylitie, Karras and Laine 2017). Leaves become
+// packs of the given layout (index_packs: the caller sets positions and
+// indices). The BVH2's padded boxes are kept as they are.
 template <int Width>
 WideBvh<Width> collapse_to_wide(const Bvh2& binary, WideLeaves leaves = WideLeaves::vertex_packs);
 

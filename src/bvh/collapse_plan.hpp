@@ -1,0 +1,159 @@
+// Which BVH2 nodes become wide nodes, which become leaves, and which are
+// skipped (their children pulled up into an ancestor's slots): the choice
+// of least SAH cost, by dynamic programming over the BVH2 (Ylitie, Karras and
+// Laine 2017, "Efficient incoherent ray traversal on GPUs through compressed
+// wide BVHs", section 3.1). A greedy collapse that pulls up the child of
+// largest area until the slots are full fills the top of the tree well but
+// leaves many small nodes at the bottom, of two or three leaves each; the
+// optimal choice packs those leaves into their parents' free slots where the
+// saved traversal is worth it, so it gives a lower SAH cost and fewer nodes.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "huge_pages.hpp"
+#include "rtaccel/bvh/bvh2.hpp"
+#include "rtaccel/bvh/wide_bvh.hpp"
+
+namespace rtaccel::bvh {
+
+template <int Width>
+class WideCollapsePlan {
+ public:
+  // The costs are the wide SAH's (wide_sah_cost): traversal_cost per node
+  // and triangle_cost per pack lane, each times the box's half area.
+  WideCollapsePlan(const Bvh2& binary, float traversal_cost, float triangle_cost)
+      : binary_(binary), traversal_cost_(traversal_cost), triangle_cost_(triangle_cost) {
+    const std::size_t n = binary.nodes.size();
+    resize_on_huge_pages(nodes_, n);
+    for (std::size_t i = n; i-- > 0;) plan_node(static_cast<std::uint32_t>(i));  // children come after their parent
+  }
+
+  // Triangles under a BVH2 node, and the first of them in leaf order (a
+  // subtree's triangles are contiguous: the nodes are depth-first).
+  std::uint32_t triangles(std::uint32_t node) const { return nodes_[node].triangles; }
+  std::uint32_t first(std::uint32_t node) const { return nodes_[node].first; }
+  // Whether a node the plan keeps becomes one leaf of its subtree's triangles.
+  bool is_leaf(std::uint32_t node) const { return nodes_[node].leaf; }
+  // Whether the root becomes one leaf (under a node of its own, which it
+  // pays for either way, so it is weighed against its children alone).
+  bool root_is_leaf() const {
+    const PlannedNode& root = nodes_[0];
+    if (binary_.nodes[0].is_leaf() || root.triangles <= kPackWidth) return true;
+    int unused = 0;
+    return root.leaf && leaf_cost(0) <= pair_cost(0, root.slots, unused);
+  }
+
+  // The BVH2 nodes that fill the wide node made of inner node `node`'s
+  // subtree, in the BVH2's left-to-right order (so its depth-first leaf
+  // order); returns how many, 2 to Width.
+  int children(std::uint32_t node, std::uint32_t (&out)[Width]) const {
+    int count = 0;
+    split(node, nodes_[node].slots, out, count);
+    return count;
+  }
+
+ private:
+  struct PlannedNode {
+    // forest[k - 1]: the least SAH cost of covering the subtree with at
+    // most k wide-tree children (nodes or leaves); forest[0] is the cost of
+    // the subtree as one child. Flat from slots on.
+    std::array<float, Width> forest;
+    std::uint32_t triangles, first;
+    std::uint8_t slots;  // the most children the subtree can fill, at most Width
+    bool leaf;
+  };
+
+  float leaf_cost(std::uint32_t node) const {
+    const std::uint32_t packs = (nodes_[node].triangles + kPackWidth - 1) / kPackWidth;
+    return binary_.nodes[node].bounds().half_area() * triangle_cost_ * float(packs * kPackWidth);
+  }
+
+  // The least cost of the two children of inner node `node` in `slots`
+  // slots (2 <= slots <= its own slots), and how many of them the left
+  // child takes (the first of equal costs). Only the splits that give each
+  // child no more slots than it can fill are tried: the rest cost the same
+  // as one of them, and skipping them keeps the small nodes at the bottom
+  // of the tree, most of it, cheap.
+  float pair_cost(std::uint32_t node, int slots, int& left_slots) const {
+    const PlannedNode& left = nodes_[binary_.nodes[node].first_index];
+    const PlannedNode& right = nodes_[binary_.nodes[node].first_index + 1];
+    const int first = std::max(1, slots - int(right.slots)), last = std::min(slots - 1, int(left.slots));
+    float best = left.forest[first - 1] + right.forest[slots - first - 1];
+    left_slots = first;
+    for (int k = first + 1; k <= last; ++k) {
+      const float cost = left.forest[k - 1] + right.forest[slots - k - 1];
+      if (cost < best) {
+        best = cost;
+        left_slots = k;
+      }
+    }
+    return best;
+  }
+
+  // Appends the children that cover the subtree of inner node `node`,
+  // opened, in `slots` slots.
+  void split(std::uint32_t node, int slots, std::uint32_t (&out)[Width], int& count) const {
+    int left_slots = 1;
+    pair_cost(node, slots, left_slots);
+    const std::uint32_t left = binary_.nodes[node].first_index;
+    place(left, left_slots, out, count);
+    place(left + 1, slots - left_slots, out, count);
+  }
+
+  // Appends the children that cover `node`'s subtree in at most `slots`.
+  void place(std::uint32_t node, int slots, std::uint32_t (&out)[Width], int& count) const {
+    const PlannedNode& planned = nodes_[node];
+    slots = std::min(slots, int(planned.slots));
+    if (slots == 1 || planned.forest[0] <= planned.forest[slots - 1]) {
+      out[count++] = node;
+      return;
+    }
+    split(node, slots, out, count);
+  }
+
+  void plan_node(std::uint32_t i) {
+    const Bvh2Node& node = binary_.nodes[i];
+    PlannedNode& planned = nodes_[i];
+    if (node.is_leaf()) {
+      planned.triangles = node.triangle_count;
+      planned.first = node.first_index;
+    } else {
+      const PlannedNode& left = nodes_[node.first_index];
+      const PlannedNode& right = nodes_[node.first_index + 1];
+      planned.triangles = left.triangles + right.triangles;
+      planned.first = left.first;
+      planned.slots = std::uint8_t(std::min(Width, int(left.slots) + int(right.slots)));
+    }
+    // A subtree that fits one pack is one leaf, always: the binary tree's
+    // extra boxes would cost more SIMD box tests than the lanes they save.
+    if (node.is_leaf() || planned.triangles <= kPackWidth) {
+      planned.leaf = true;
+      planned.slots = 1;
+      planned.forest.fill(leaf_cost(i));
+      return;
+    }
+    const int slots = planned.slots;
+    float pairs[Width];
+    for (int k = 2; k <= slots; ++k) {
+      int unused = 0;
+      pairs[k - 1] = pair_cost(i, k, unused);
+    }
+    const float node_cost = node.bounds().half_area() * traversal_cost_ + pairs[slots - 1];
+    // Up to two packs may stay one leaf where that costs less than a node.
+    planned.leaf = planned.triangles <= 2 * kPackWidth && leaf_cost(i) <= node_cost;
+    const float whole = planned.leaf ? leaf_cost(i) : node_cost;
+    planned.forest[0] = whole;
+    for (int k = 2; k <= slots; ++k) planned.forest[k - 1] = std::min(whole, pairs[k - 1]);
+    for (int k = slots + 1; k <= Width; ++k) planned.forest[k - 1] = planned.forest[slots - 1];
+  }
+
+  const Bvh2& binary_;
+  float traversal_cost_, triangle_cost_;
+  std::vector<PlannedNode> nodes_;
+};
+
+}  // namespace rtaccel::bvh
