@@ -80,31 +80,39 @@ inline float half_area(const Lanes& min, const Lanes& max) {
 // The bins of one node on all three axes, filled in one pass over its
 // primitives. Counts and box unions are exact, so bins filled in chunks and
 // merged equal the bins filled serially: the split is the same for every
-// thread count. A bin holds data only where its bit in `occupied` is set, so
-// a node's bins need no reset, and the evaluation visits the occupied ones.
+// thread count. The node's bins are reset before they are filled, so that
+// adding a primitive takes no branch: whether a bin is still empty is
+// unpredictable in the small nodes that make up most of a tree, and a
+// mispredicted branch there cost more than the reset. `occupied` marks the
+// non-empty bins, which the evaluation and the merge visit.
 struct NodeBins {
   std::array<std::array<Bin, kMaxBins>, 3> axis;
   std::array<std::array<std::uint32_t, kMaxBins>, 3> count;
   std::array<std::uint64_t, 3> occupied{};
   static_assert(kMaxBins <= 64, "one bit per bin");
 
+  // Empties the first `bins` bins of each axis (the only ones a Binning of
+  // that many bins fills).
+  void reset(unsigned bins) {
+    const Bin empty{Lanes{} + std::numeric_limits<float>::infinity(), Lanes{} - std::numeric_limits<float>::infinity()};
+    for (int a = 0; a < 3; ++a) {
+      std::fill_n(axis[a].begin(), bins, empty);
+      std::fill_n(count[a].begin(), bins, 0u);
+      occupied[a] = 0;
+    }
+  }
+  // Adds primitives to bins reset for this binning.
   void add(std::span<const BuildPrimitive> primitives, const Binning& binning) {
     for (const BuildPrimitive& primitive : primitives) {
       const Lanes min = load_lanes(primitive, kMinOffset), max = load_lanes(primitive, kMaxOffset);
       const IntLanes bin = binning.bins_of(centroid_lanes(min, max));
       for (int a = 0; a < 3; ++a) {
         const auto index = static_cast<unsigned>(bin[a]);
-        const std::uint64_t bit = std::uint64_t{1} << index;
+        occupied[a] |= std::uint64_t{1} << index;
         Bin& target = axis[a][index];
-        if (occupied[a] & bit) {
-          target.min = lanes_min(target.min, min);
-          target.max = lanes_max(target.max, max);
-          ++count[a][index];
-        } else {
-          occupied[a] |= bit;
-          target = {min, max};
-          count[a][index] = 1;
-        }
+        target.min = lanes_min(target.min, min);
+        target.max = lanes_max(target.max, max);
+        ++count[a][index];
       }
     }
   }
@@ -239,13 +247,13 @@ class SahSplitPolicy {
  private:
   void fill_bins(std::span<const BuildPrimitive> primitives, const Binning& binning, bool parallel,
                  NodeBins& bins) const {
+    bins.reset(binning.bins);
     if (!parallel || primitives.size() <= kParallelPassThreshold) {
       bins.add(primitives, binning);
       return;
     }
-    // Value-initialised (all zero): chunked_reduce copies whole NodeBins.
     bins = chunked_reduce(
-        primitives.size(), kParallelChunk, NodeBins{},
+        primitives.size(), kParallelChunk, bins,
         [&](NodeBins& part, std::size_t begin, std::size_t end) {
           part.add(primitives.subspan(begin, end - begin), binning);
         },
