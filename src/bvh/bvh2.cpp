@@ -29,23 +29,29 @@ std::vector<BuildPrimitive> make_build_primitives(const TriangleMesh& mesh) {
 std::vector<BuildPrimitive> make_build_primitives(const TriangleMesh& mesh, bool parallel) {
   const std::size_t count = mesh.indices.size();
   if (!parallel || count <= kParallelPassThreshold) return make_build_primitives(mesh);
-  // Each chunk's valid triangles counted, then written from its offset:
-  // the serial order.
-  const std::size_t chunks = (count + kParallelChunk - 1) / kParallelChunk;
-  std::vector<std::size_t> first(chunks + 1, 0);
-  for_each_chunk(count, kParallelChunk, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
-    std::size_t valid = 0;
-    for (std::size_t i = begin; i < end; ++i) valid += mesh.classify(i) == TriangleFlag::valid;
-    first[chunk + 1] = valid;
-  });
-  for (std::size_t c = 0; c < chunks; ++c) first[c + 1] += first[c];
+  // One pass: each chunk writes its valid triangles from its own start, then
+  // the chunks close up their gaps in order (nothing moves when every
+  // triangle is valid, as in most meshes): the serial order. Chunks smaller
+  // than the other passes' share the few that a mesh of 64k-128k
+  // triangles has evenly between threads.
+  constexpr std::size_t kChunk = kParallelChunk / 4;
+  const std::size_t chunks = (count + kChunk - 1) / kChunk;
+  std::vector<std::size_t> valid(chunks, 0);
   std::vector<BuildPrimitive> primitives;
-  resize_on_huge_pages(primitives, first[chunks]);
-  for_each_chunk(count, kParallelChunk, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
-    std::size_t at = first[chunk];
+  resize_on_huge_pages(primitives, count);
+  for_each_chunk(count, kChunk, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+    std::size_t at = begin;
     for (std::size_t i = begin; i < end; ++i)
       if (mesh.classify(i) == TriangleFlag::valid) primitives[at++] = primitive_of(mesh, i);
+    valid[chunk] = at - begin;
   });
+  std::size_t end = 0;
+  for (std::size_t c = 0; c < chunks; ++c) {
+    const auto from = primitives.begin() + std::ptrdiff_t(c * kChunk);
+    if (end != c * kChunk) std::copy(from, from + std::ptrdiff_t(valid[c]), primitives.begin() + std::ptrdiff_t(end));
+    end += valid[c];
+  }
+  primitives.resize(end);
   return primitives;
 }
 

@@ -33,11 +33,14 @@ Bvh2 build_tree(Kind kind, const TriangleMesh& mesh, unsigned threads, BuildOpti
 // More triangles than the builders' parallel thresholds (tasks from 4096
 // primitives, chunked passes from 65536), clustered so that splits are
 // uneven, plus a pile of one triangle repeated (the coincident-centroid
-// halving, with its bounds scan) and a few unhittable triangles.
+// halving, with its bounds scan) and a few unhittable triangles, some among
+// the first ones (the parallel set-up closes the gaps they leave).
 TriangleMesh parallel_scene() {
   TriangleMesh mesh = gen::clustered_triangles(80000, 21);
   const auto base = static_cast<std::uint32_t>(mesh.positions.size());
   mesh.positions.insert(mesh.positions.end(), {{0.3f, 0.3f, 0.3f}, {0.31f, 0.3f, 0.3f}, {0.3f, 0.32f, 0.3f}});
+  for (const std::ptrdiff_t at : {70000, 41000, 20000, 5000, 5000, 3})
+    mesh.indices.insert(mesh.indices.begin() + at, {base, base + 1, base + 1});  // zero area
   for (int i = 0; i < 6000; ++i) mesh.indices.push_back({base, base + 1, base + 2});
   for (int i = 0; i < 10; ++i) mesh.indices.push_back({base, base, base + 1});  // zero area
   return mesh;
