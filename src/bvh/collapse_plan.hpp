@@ -12,9 +12,11 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "huge_pages.hpp"
+#include "top_down_builder.hpp"
 #include "rtaccel/bvh/bvh2.hpp"
 #include "rtaccel/bvh/wide_bvh.hpp"
 
@@ -25,11 +27,22 @@ class WideCollapsePlan {
  public:
   // The costs are the wide SAH's (wide_sah_cost): traversal_cost per node
   // and triangle_cost per pack lane, each times the box's half area.
-  WideCollapsePlan(const Bvh2& binary, float traversal_cost, float triangle_cost)
+  // threads as BuildOptions::threads: a large tree's subtrees are planned
+  // concurrently, with the same result.
+  WideCollapsePlan(const Bvh2& binary, float traversal_cost, float triangle_cost, unsigned threads = 1)
       : binary_(binary), traversal_cost_(traversal_cost), triangle_cost_(triangle_cost) {
     const std::size_t n = binary.nodes.size();
-    resize_on_huge_pages(nodes_, n);
-    for (std::size_t i = n; i-- > 0;) plan_node(static_cast<std::uint32_t>(i));  // children come after their parent
+    if (n == 0) return;
+    // Left uninitialised (every entry is written before it is read), so
+    // that its pages are first touched by the threads that plan them.
+    nodes_.reset(new PlannedNode[n]);
+    advise_huge_pages(nodes_.get(), n * sizeof(PlannedNode));
+    if (threads == 1 || n <= 2 * kSerialNodes) {
+      plan_range(0, n);
+    } else {
+      run_build_arena(threads, [&] { plan_descendants(0, 1, n); });
+      plan_node(0);
+    }
   }
 
   // Triangles under a BVH2 node, and the first of them in leaf order (a
@@ -115,6 +128,33 @@ class WideCollapsePlan {
     split(node, slots, out, count);
   }
 
+  // Below this many nodes a subtree is planned in one loop.
+  static constexpr std::size_t kSerialNodes = 4096;
+
+  // Plans nodes [begin, end) of a range that holds every descendant of
+  // each node in it: children come after their parent, so a reverse loop
+  // plans them first.
+  void plan_range(std::size_t begin, std::size_t end) {
+    for (std::size_t i = end; i-- > begin;) plan_node(static_cast<std::uint32_t>(i));
+  }
+
+  // Plans the descendants of inner node `node`, which are [begin, end) in the
+  // depth-first layout: its child pair, then the left child's descendants,
+  // then the right child's. The two children's are planned concurrently.
+  void plan_descendants(std::uint32_t node, std::size_t begin, std::size_t end) {
+    if (end - begin <= kSerialNodes) {
+      plan_range(begin, end);
+      return;
+    }
+    const std::uint32_t left = binary_.nodes[node].first_index, right = left + 1;
+    const bool left_inner = !binary_.nodes[left].is_leaf(), right_inner = !binary_.nodes[right].is_leaf();
+    const std::size_t middle = right_inner ? binary_.nodes[right].first_index : end;
+    fork_join([&] { if (left_inner) plan_descendants(left, begin + 2, middle); },
+              [&] { if (right_inner) plan_descendants(right, middle, end); });
+    plan_node(right);
+    plan_node(left);
+  }
+
   void plan_node(std::uint32_t i) {
     const Bvh2Node& node = binary_.nodes[i];
     PlannedNode& planned = nodes_[i];
@@ -153,7 +193,7 @@ class WideCollapsePlan {
 
   const Bvh2& binary_;
   float traversal_cost_, triangle_cost_;
-  std::vector<PlannedNode> nodes_;
+  std::unique_ptr<PlannedNode[]> nodes_;
 };
 
 }  // namespace rtaccel::bvh

@@ -154,7 +154,7 @@ WideBvh<Width> build_wide(const TriangleMesh& mesh, const BuildOptions& options,
   // 0.6x as long, the tree 0.75x the bytes, and traced 1.0–1.1x as fast.
   return collapse_to_wide<Width>(options.wide_builder == "morton" ? MortonBuilder(options, 2 * kPackWidth).build(mesh)
                                                                   : BinnedSahBuilder(options, kPackWidth).build(mesh),
-                                 leaves, options.sah_traversal_cost, options.sah_triangle_cost, shape);
+                                 leaves, options.sah_traversal_cost, options.sah_triangle_cost, shape, options.threads);
 }
 
 double elapsed_ms(std::chrono::steady_clock::time_point start) {

@@ -19,13 +19,13 @@ template <int Width>
 class WideCollapser {
  public:
   WideCollapser(const Bvh2& binary, WideBvh<Width>& wide, float traversal_cost, float triangle_cost,
-                WideShape& shape)
+                WideShape& shape, unsigned threads)
       : binary_(binary),
         wide_(wide),
         traversal_cost_(traversal_cost),
         triangle_cost_(triangle_cost),
         shape_(shape),
-        plan_(binary, traversal_cost, triangle_cost) {}
+        plan_(binary, traversal_cost, triangle_cost, threads) {}
 
   void run() {
     if (binary_.nodes.empty()) return;
@@ -254,11 +254,11 @@ double sah_cost_of(const WideBvh<Width>& bvh, std::uint32_t ref, const Aabb& bou
 
 template <int Width>
 WideBvh<Width> collapse_to_wide(const Bvh2& binary, WideLeaves leaves, float traversal_cost, float triangle_cost,
-                                WideShape& shape) {
+                                WideShape& shape, unsigned threads) {
   WideBvh<Width> wide;
   wide.leaves = leaves;
   shape = {};
-  WideCollapser<Width>(binary, wide, traversal_cost, triangle_cost, shape).run();
+  WideCollapser<Width>(binary, wide, traversal_cost, triangle_cost, shape, threads).run();
   return wide;
 }
 
@@ -296,8 +296,8 @@ double wide_sah_cost(const WideBvh<Width>& bvh, float traversal_cost, float tria
 
 template WideBvh<4> collapse_to_wide<4>(const Bvh2&, WideLeaves);
 template WideBvh<8> collapse_to_wide<8>(const Bvh2&, WideLeaves);
-template WideBvh<4> collapse_to_wide<4>(const Bvh2&, WideLeaves, float, float, WideShape&);
-template WideBvh<8> collapse_to_wide<8>(const Bvh2&, WideLeaves, float, float, WideShape&);
+template WideBvh<4> collapse_to_wide<4>(const Bvh2&, WideLeaves, float, float, WideShape&, unsigned);
+template WideBvh<8> collapse_to_wide<8>(const Bvh2&, WideLeaves, float, float, WideShape&, unsigned);
 template WideShape measure_wide_shape<4>(const WideBvh<4>&, float, float);
 template WideShape measure_wide_shape<8>(const WideBvh<8>&, float, float);
 template double wide_sah_cost<4>(const WideBvh<4>&, float, float);

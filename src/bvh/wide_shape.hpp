@@ -14,10 +14,11 @@ struct WideShape {
   double sah_cost = 0;  // wide_sah_cost with the given constants, to the bit
 };
 
-// collapse_to_wide, with the tree's shape gathered on the way.
+// collapse_to_wide, with the tree's shape gathered on the way, on up to
+// `threads` threads (as BuildOptions::threads).
 template <int Width>
 WideBvh<Width> collapse_to_wide(const Bvh2& binary, WideLeaves leaves, float traversal_cost, float triangle_cost,
-                                WideShape& shape);
+                                WideShape& shape, unsigned threads = 1);
 // The same shape from a walk over a finished tree.
 template <int Width>
 WideShape measure_wide_shape(const WideBvh<Width>& bvh, float traversal_cost, float triangle_cost);

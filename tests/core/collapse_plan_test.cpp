@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <string>
@@ -149,6 +150,30 @@ TEST(WideCollapsePlan, CostIsTheLeastOfEveryCollapse) {
         expect_least_cost<8>(binary, traversal_cost, 0.7f, "bvh8 " + builder + " " + what);
       }
     }
+  }
+}
+
+// A tree large enough to be planned on several threads gives the same wide
+// tree, block for block, as on one.
+TEST(WideCollapsePlan, SameTreeForEveryThreadCount) {
+  const TriangleMesh mesh = gen::clustered_triangles(40000, 7);
+  const bvh::Bvh2 binary = bvh::BinnedSahBuilder(BuildOptions{}, bvh::kPackWidth).build(mesh);
+  ASSERT_GT(binary.nodes.size(), 4u * 4096u) << "the mesh no longer exercises the parallel plan";
+  // The threaded collapses first: memory a serial plan freed would hold its
+  // answers for any node the threaded one failed to plan.
+  std::vector<bvh::WideBvh<8>> threaded;
+  std::vector<bvh::WideShape> shapes(2);
+  for (const unsigned threads : {2u, 0u})
+    threaded.push_back(bvh::collapse_to_wide<8>(binary, bvh::WideLeaves::vertex_packs, 1.0f, 1.0f,
+                                                shapes[threaded.size()], threads));
+  bvh::WideShape serial_shape;
+  const auto serial = bvh::collapse_to_wide<8>(binary, bvh::WideLeaves::vertex_packs, 1.0f, 1.0f, serial_shape, 1);
+  for (std::size_t i = 0; i < threaded.size(); ++i) {
+    const bvh::WideBvh<8>& wide = threaded[i];
+    ASSERT_EQ(wide.blocks.size(), serial.blocks.size()) << i;
+    EXPECT_EQ(std::memcmp(wide.blocks.data(), serial.blocks.data(), wide.blocks.size() * sizeof(wide.blocks[0])), 0)
+        << i;
+    EXPECT_EQ(shapes[i].sah_cost, serial_shape.sah_cost) << i;
   }
 }
 
