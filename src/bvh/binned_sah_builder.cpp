@@ -310,8 +310,8 @@ class SahSplitPolicy {
 
 }  // namespace
 
-Bvh2 BinnedSahBuilder::build(const TriangleMesh& mesh) const {
-  return build_top_down(mesh, options_.max_depth, options_.threads, SahSplitPolicy(options_, leaf_block_));
+Bvh2 BinnedSahBuilder::build(const TriangleMesh& mesh, LeafData leaf_data) const {
+  return build_top_down(mesh, options_.max_depth, options_.threads, SahSplitPolicy(options_, leaf_block_), leaf_data);
 }
 
 std::vector<Bvh2Node> BinnedSahBuilder::build(std::span<const Aabb> boxes,

@@ -94,7 +94,7 @@ void set_bounds(std::vector<Bvh2Node>& nodes, std::span<const BuildPrimitive> pr
 
 }  // namespace
 
-Bvh2 MortonBuilder::build(const TriangleMesh& mesh) const {
+Bvh2 MortonBuilder::build(const TriangleMesh& mesh, LeafData leaf_data) const {
   // Below this many triangles every pass is too short to share: measured on
   // armadillo, bunny00 and refined_elephant (52k-89k), two threads built in
   // 1.0-1.4x one thread's time; uniform 1M built 1.18x faster on two.
@@ -111,7 +111,7 @@ Bvh2 MortonBuilder::build(const TriangleMesh& mesh) const {
   run_build_arena(threads, [&] {
     bvh.nodes = build_topology(codes.data(), codes.size(), leaf_size_, options_.max_depth);
     set_bounds(bvh.nodes, primitives, parallel);
-    store_leaf_order(mesh, primitives, parallel, bvh);
+    store_leaf_order(mesh, primitives, parallel, bvh, leaf_data);
   });
   return bvh;
 }

@@ -341,23 +341,30 @@ class TopDownBuild {
   bool parallel_;
 };
 
-// The valid triangles' leaf data in leaf order, spread across threads when
-// `parallel`: the same as store_leaf_triangles.
+// The valid triangles' leaf data in leaf order (their ids, and with
+// corners_and_ids their corners), spread across threads when `parallel`:
+// the same as store_leaf_triangles.
 inline void store_leaf_order(const TriangleMesh& mesh, std::span<const BuildPrimitive> leaf_order, bool parallel,
-                             Bvh2& bvh) {
-  if (!parallel || leaf_order.size() <= kParallelPassThreshold) {
+                             Bvh2& bvh, LeafData leaf_data = LeafData::corners_and_ids) {
+  const bool corners = leaf_data == LeafData::corners_and_ids;
+  if (corners && (!parallel || leaf_order.size() <= kParallelPassThreshold)) {
     store_leaf_triangles(mesh, leaf_order, bvh);
     return;
   }
-  resize_on_huge_pages(bvh.triangles, leaf_order.size());
+  if (corners) resize_on_huge_pages(bvh.triangles, leaf_order.size());
   resize_on_huge_pages(bvh.triangle_ids, leaf_order.size());
-  for_each_chunk(leaf_order.size(), kParallelChunk, [&](std::size_t, std::size_t begin, std::size_t end) {
+  const auto store = [&](std::size_t, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       const std::uint32_t id = leaf_order[i].triangle_id;
-      bvh.triangles[i] = mesh.vertices(id);
+      if (corners) bvh.triangles[i] = mesh.vertices(id);
       bvh.triangle_ids[i] = id;
     }
-  });
+  };
+  if (parallel && leaf_order.size() > kParallelPassThreshold) {
+    for_each_chunk(leaf_order.size(), kParallelChunk, store);
+  } else {
+    store(0, 0, leaf_order.size());
+  }
 }
 
 // Builds the tree over `primitives`, which it reorders into leaf order, with
@@ -387,12 +394,13 @@ std::vector<Bvh2Node> build_top_down(std::span<BuildPrimitive> primitives, unsig
 
 // Builds the tree over the mesh's valid triangles.
 template <class SplitPolicy>
-Bvh2 build_top_down(const TriangleMesh& mesh, unsigned max_depth, unsigned threads, const SplitPolicy& policy) {
+Bvh2 build_top_down(const TriangleMesh& mesh, unsigned max_depth, unsigned threads, const SplitPolicy& policy,
+                    LeafData leaf_data = LeafData::corners_and_ids) {
   std::vector<BuildPrimitive> primitives;
   run_build_arena(threads, [&] { primitives = make_build_primitives(mesh, threads != 1); });
   Bvh2 bvh;
   bvh.nodes = build_top_down(std::span<BuildPrimitive>(primitives), max_depth, threads, policy,
-                             [&](bool parallel) { store_leaf_order(mesh, primitives, parallel, bvh); });
+                             [&](bool parallel) { store_leaf_order(mesh, primitives, parallel, bvh, leaf_data); });
   return bvh;
 }
 

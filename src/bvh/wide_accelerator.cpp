@@ -152,9 +152,13 @@ WideBvh<Width> build_wide(const TriangleMesh& mesh, const BuildOptions& options,
   // Morton leaves of up to two packs: against leaves of one, measured on
   // armadillo, bunny00, refined_elephant and the 1M soups, the build took
   // 0.6x as long, the tree 0.75x the bytes, and traced 1.0–1.1x as fast.
-  return collapse_to_wide<Width>(options.wide_builder == "morton" ? MortonBuilder(options, 2 * kPackWidth).build(mesh)
-                                                                  : BinnedSahBuilder(options, kPackWidth).build(mesh),
-                                 leaves, options.sah_traversal_cost, options.sah_triangle_cost, shape, options.threads);
+  // The BVH2 keeps the triangles' ids only: the collapse reads their
+  // corners from the mesh.
+  const Bvh2 binary = options.wide_builder == "morton"
+                          ? MortonBuilder(options, 2 * kPackWidth).build(mesh, LeafData::ids_only)
+                          : BinnedSahBuilder(options, kPackWidth).build(mesh, LeafData::ids_only);
+  return collapse_to_wide<Width>(binary, leaves, options.sah_traversal_cost, options.sah_triangle_cost, shape,
+                                 options.threads, &mesh);
 }
 
 double elapsed_ms(std::chrono::steady_clock::time_point start) {

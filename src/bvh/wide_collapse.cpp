@@ -19,8 +19,9 @@ template <int Width>
 class WideCollapser {
  public:
   WideCollapser(const Bvh2& binary, WideBvh<Width>& wide, float traversal_cost, float triangle_cost,
-                WideShape& shape, unsigned threads)
+                WideShape& shape, unsigned threads, const TriangleMesh* mesh)
       : binary_(binary),
+        mesh_(binary.triangles.size() == binary.triangle_ids.size() ? nullptr : mesh),
         wide_(wide),
         traversal_cost_(traversal_cost),
         triangle_cost_(triangle_cost),
@@ -29,12 +30,15 @@ class WideCollapser {
 
   void run() {
     if (binary_.nodes.empty()) return;
+    if (wide_.leaves == WideLeaves::vertex_packs && binary_.triangles.size() != binary_.triangle_ids.size() &&
+        mesh_ == nullptr)
+      throw std::invalid_argument("collapse_to_wide: the BVH2 holds its triangles' ids only, and no mesh was given");
     // Measured: about one pack (5 blocks) per three triangles and one node
     // (up to 7 blocks) per three packs, so 2.5 blocks per triangle leaves
     // room without a reallocation (a copy of the whole tree) at the end.
     // With index packs (a tenth of a vertex pack's bytes) the nodes are
     // most of the tree: about 0.7 blocks per triangle.
-    const std::size_t triangles = binary_.triangles.size();
+    const std::size_t triangles = binary_.triangle_ids.size();
     // On huge pages: fewer faults while it is written, fewer TLB misses
     // while it is traced.
     reserve_on_huge_pages(wide_.blocks,
@@ -162,7 +166,7 @@ class WideCollapser {
             pack.id[lane] = kInvalidPrim;
             continue;
           }
-          const TriangleVertices& tri = binary_.triangles[i];
+          const TriangleVertices tri = corners(i);
           for (int axis = 0; axis < 3; ++axis) {
             pack.v0[axis][lane] = tri.v0[axis];
             pack.v1[axis][lane] = tri.v1[axis];
@@ -187,9 +191,10 @@ class WideCollapser {
       const std::uint32_t slice_count = std::min(slice, first + count - begin);
       Aabb slice_bounds;
       for (std::uint32_t i = begin; i < begin + slice_count; ++i) {
-        slice_bounds.extend(binary_.triangles[i].v0);
-        slice_bounds.extend(binary_.triangles[i].v1);
-        slice_bounds.extend(binary_.triangles[i].v2);
+        const TriangleVertices tri = corners(i);
+        slice_bounds.extend(tri.v0);
+        slice_bounds.extend(tri.v1);
+        slice_bounds.extend(tri.v2);
       }
       const Aabb stored = padded_node_bounds(slice_bounds);
       const std::uint32_t ref = make_leaf(begin, slice_count, depth + 1, stored, slices.cost[slot]);
@@ -199,6 +204,22 @@ class WideCollapser {
     cost = node_cost(bounds, slices);
     return index;
   }
+
+  // The corners of the triangle at leaf-order position i: the BVH2's copy,
+  // or the mesh's, read through its id. The leaves are packed in leaf order,
+  // so the mesh's corners of the triangles a little further on are
+  // prefetched (their index triple first, then the corners it names): in a
+  // soup whose triangles are stored in no spatial order each is a miss.
+  TriangleVertices corners(std::uint32_t i) const {
+    if (mesh_ == nullptr) return binary_.triangles[i];
+    const std::size_t count = binary_.triangle_ids.size();
+    if (i + 2 * kPrefetchAhead < count) __builtin_prefetch(&mesh_->indices[binary_.triangle_ids[i + 2 * kPrefetchAhead]]);
+    if (i + kPrefetchAhead < count)
+      for (const std::uint32_t vertex : mesh_->indices[binary_.triangle_ids[i + kPrefetchAhead]])
+        __builtin_prefetch(&mesh_->positions[vertex]);
+    return mesh_->vertices(binary_.triangle_ids[i]);
+  }
+  static constexpr std::size_t kPrefetchAhead = 16;
 
   // A leaf of index packs, from the free half of the last block if the
   // previous leaf left one (ChildRef's first pack counts halves here).
@@ -226,6 +247,7 @@ class WideCollapser {
   }
 
   const Bvh2& binary_;
+  const TriangleMesh* mesh_;  // null: the corners are binary_.triangles
   WideBvh<Width>& wide_;
   float traversal_cost_, triangle_cost_;
   WideShape& shape_;
@@ -254,11 +276,11 @@ double sah_cost_of(const WideBvh<Width>& bvh, std::uint32_t ref, const Aabb& bou
 
 template <int Width>
 WideBvh<Width> collapse_to_wide(const Bvh2& binary, WideLeaves leaves, float traversal_cost, float triangle_cost,
-                                WideShape& shape, unsigned threads) {
+                                WideShape& shape, unsigned threads, const TriangleMesh* mesh) {
   WideBvh<Width> wide;
   wide.leaves = leaves;
   shape = {};
-  WideCollapser<Width>(binary, wide, traversal_cost, triangle_cost, shape, threads).run();
+  WideCollapser<Width>(binary, wide, traversal_cost, triangle_cost, shape, threads, mesh).run();
   return wide;
 }
 
@@ -296,8 +318,10 @@ double wide_sah_cost(const WideBvh<Width>& bvh, float traversal_cost, float tria
 
 template WideBvh<4> collapse_to_wide<4>(const Bvh2&, WideLeaves);
 template WideBvh<8> collapse_to_wide<8>(const Bvh2&, WideLeaves);
-template WideBvh<4> collapse_to_wide<4>(const Bvh2&, WideLeaves, float, float, WideShape&, unsigned);
-template WideBvh<8> collapse_to_wide<8>(const Bvh2&, WideLeaves, float, float, WideShape&, unsigned);
+template WideBvh<4> collapse_to_wide<4>(const Bvh2&, WideLeaves, float, float, WideShape&, unsigned,
+                                        const TriangleMesh*);
+template WideBvh<8> collapse_to_wide<8>(const Bvh2&, WideLeaves, float, float, WideShape&, unsigned,
+                                        const TriangleMesh*);
 template WideShape measure_wide_shape<4>(const WideBvh<4>&, float, float);
 template WideShape measure_wide_shape<8>(const WideBvh<8>&, float, float);
 template double wide_sah_cost<4>(const WideBvh<4>&, float, float);

@@ -15,10 +15,12 @@ struct WideShape {
 };
 
 // collapse_to_wide, with the tree's shape gathered on the way, on up to
-// `threads` threads (as BuildOptions::threads).
+// `threads` threads (as BuildOptions::threads). mesh: where the leaves'
+// corners are read when `binary` holds their ids only (LeafData::ids_only;
+// vertex packs need them, index packs do not); null when binary has them.
 template <int Width>
 WideBvh<Width> collapse_to_wide(const Bvh2& binary, WideLeaves leaves, float traversal_cost, float triangle_cost,
-                                WideShape& shape, unsigned threads = 1);
+                                WideShape& shape, unsigned threads = 1, const TriangleMesh* mesh = nullptr);
 // The same shape from a walk over a finished tree.
 template <int Width>
 WideShape measure_wide_shape(const WideBvh<Width>& bvh, float traversal_cost, float triangle_cost);

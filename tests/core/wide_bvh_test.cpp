@@ -5,10 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "rtaccel/bvh/binned_sah_builder.hpp"
+#include "rtaccel/bvh/morton_builder.hpp"
 #include "rtaccel/bvh/wide_bvh.hpp"
 #include "rtaccel/gen/ray_generators.hpp"
 #include "rtaccel/gen/scene_generators.hpp"
@@ -153,6 +156,37 @@ TEST(WideBvhCollapse, GatheredShapeEqualsAWalkOverTheTree) {
         check_shape_matches_walk<8>(meshes[m], options, bvh::WideLeaves::vertex_packs, "bvh8 " + what);
         check_shape_matches_walk<8>(meshes[m], options, bvh::WideLeaves::index_packs, "bvh8 index packs " + what);
       }
+    }
+  }
+}
+
+// A BVH2 that keeps its triangles' ids only (the wide builds' input)
+// collapses, with the mesh for the corners, into the tree a BVH2 with its
+// own corner copy gives, block for block; without the mesh it is refused.
+TEST(WideBvhCollapse, IdsOnlyBvh2ReadsTheMeshCorners) {
+  const TriangleMesh mesh = gen::clustered_triangles(70000, 9);  // above the parallel passes' threshold
+  for (const unsigned threads : {1u, 2u}) {
+    BuildOptions options;
+    options.threads = threads;
+    for (const bool morton : {false, true}) {
+      const std::string what = std::string(morton ? "morton" : "sah") + " threads " + std::to_string(threads);
+      const auto build = [&](bvh::LeafData data) {
+        return morton ? bvh::MortonBuilder(options, 8).build(mesh, data)
+                      : bvh::BinnedSahBuilder(options, bvh::kPackWidth).build(mesh, data);
+      };
+      const bvh::Bvh2 with_corners = build(bvh::LeafData::corners_and_ids);
+      const bvh::Bvh2 ids_only = build(bvh::LeafData::ids_only);
+      EXPECT_TRUE(ids_only.triangles.empty()) << what;
+      EXPECT_EQ(ids_only.triangle_ids, with_corners.triangle_ids) << what;
+      ASSERT_EQ(ids_only.nodes.size(), with_corners.nodes.size()) << what;
+      bvh::WideShape shape_a, shape_b;
+      const WideBvh<8> a = bvh::collapse_to_wide<8>(with_corners, bvh::WideLeaves::vertex_packs, 1, 1, shape_a);
+      const WideBvh<8> b = bvh::collapse_to_wide<8>(ids_only, bvh::WideLeaves::vertex_packs, 1, 1, shape_b, 1, &mesh);
+      ASSERT_EQ(a.blocks.size(), b.blocks.size()) << what;
+      EXPECT_EQ(std::memcmp(a.blocks.data(), b.blocks.data(), a.blocks.size() * sizeof(a.blocks[0])), 0) << what;
+      EXPECT_THROW(bvh::collapse_to_wide<8>(ids_only, bvh::WideLeaves::vertex_packs, 1, 1, shape_b),
+                   std::invalid_argument)
+          << what;
     }
   }
 }

@@ -23,7 +23,7 @@ class BinnedSahBuilder {
   // node of at most one block's triangles (and sah_max_leaf_size) is a leaf.
   explicit BinnedSahBuilder(const BuildOptions& options, unsigned leaf_block = 1)
       : options_(options), leaf_block_(leaf_block == 0 ? 1 : leaf_block) {}
-  Bvh2 build(const TriangleMesh& mesh) const;
+  Bvh2 build(const TriangleMesh& mesh, LeafData leaf_data = LeafData::corners_and_ids) const;
   // A tree over arbitrary boxes (a scene's instances, a user's primitives):
   // boxes that are empty or not finite are left out; leaf_order receives
   // the box indices in leaf order, which the leaves' first_index and

@@ -14,6 +14,13 @@
 
 namespace rtaccel::bvh {
 
+// What a builder keeps of the leaves' triangles. corners_and_ids: their
+// corners copied in leaf order (Bvh2::triangles, which Bvh2's own queries
+// read) and their ids. ids_only: the ids alone, for a tree that is collapsed
+// into another layout reading the corners from the mesh (the wide BVHs):
+// the copy would cost 36 bytes per triangle of build memory and a pass.
+enum class LeafData { corners_and_ids, ids_only };
+
 struct Bvh2 {
   std::vector<Bvh2Node> nodes;                // nodes[0] is the root; empty for an empty mesh
   std::vector<TriangleVertices> triangles;  // in leaf order

@@ -18,7 +18,7 @@ class MortonBuilder {
   // (except at max_depth, or where codes coincide past it).
   explicit MortonBuilder(const BuildOptions& options, unsigned leaf_size = 4)
       : options_(options), leaf_size_(leaf_size == 0 ? 1 : leaf_size) {}
-  Bvh2 build(const TriangleMesh& mesh) const;
+  Bvh2 build(const TriangleMesh& mesh, LeafData leaf_data = LeafData::corners_and_ids) const;
 
  private:
   BuildOptions options_;
