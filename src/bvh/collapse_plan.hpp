@@ -1,19 +1,20 @@
 // Which BVH2 nodes become wide nodes, which become leaves, and which are
 // skipped (their children pulled up into an ancestor's slots): the choice
-// of least SAH cost, by dynamic programming over the BVH2 (Ylitie, Karras and
-// Laine 2017, "Efficient incoherent ray traversal on GPUs through compressed
-// wide BVHs", section 3.1). A greedy collapse that pulls up the child of
-// largest area until the slots are full fills the top of the tree well but
-// leaves many small nodes at the bottom, of two or three leaves each; the
-// optimal choice packs those leaves into their parents' free slots where the
-// saved traversal is worth it, so it gives a lower SAH cost and fewer nodes.
+// of least SAH cost, by dynamic programming over the BVH2, after Ylitie,
+// Karras and Laine 2017 ("Efficient incoherent ray traversal on GPUs through
+// compressed wide BVHs"), who convert a binary BVH to a wide one this way;
+// here a leaf costs its whole packs. A greedy collapse that pulls up the
+// child of largest area until the slots are full fills the top of the tree
+// well but leaves many small nodes at the bottom, of two or three leaves
+// each; the optimal choice packs those leaves into their parents' free
+// slots where the saved traversal is worth it, so it gives a lower SAH cost
+// and fewer nodes.
 #pragma once
 
 #include <algorithm>
 #include <array>
 #include <cstdint>
 #include <memory>
-#include <vector>
 
 #include "huge_pages.hpp"
 #include "top_down_builder.hpp"
