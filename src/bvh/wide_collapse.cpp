@@ -30,12 +30,11 @@ class WideCollapser {
 
   void run() {
     if (binary_.nodes.empty()) return;
-    if (wide_.leaves == WideLeaves::vertex_packs && binary_.triangles.size() != binary_.triangle_ids.size() &&
-        mesh_ == nullptr)
+    if (binary_.triangles.size() != binary_.triangle_ids.size() && mesh_ == nullptr)
       throw std::invalid_argument("collapse_to_wide: the BVH2 holds its triangles' ids only, and no mesh was given");
-    // Measured: about one pack (5 blocks) per three triangles and one node
-    // (up to 7 blocks) per three packs, so 2.5 blocks per triangle leaves
-    // room without a reallocation (a copy of the whole tree) at the end.
+    // Measured: about one pack (5 blocks) per 3.75 triangles and one node
+    // (7 blocks) per five packs, 1.7 blocks per triangle (Morton trees 1.9),
+    // so 2.5 leaves room without a reallocation (a copy of the whole tree).
     // With index packs (a tenth of a vertex pack's bytes) the nodes are
     // most of the tree: about 0.7 blocks per triangle.
     const std::size_t triangles = binary_.triangle_ids.size();

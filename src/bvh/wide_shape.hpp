@@ -16,8 +16,9 @@ struct WideShape {
 
 // collapse_to_wide, with the tree's shape gathered on the way, on up to
 // `threads` threads (as BuildOptions::threads). mesh: where the leaves'
-// corners are read when `binary` holds their ids only (LeafData::ids_only;
-// vertex packs need them, index packs do not); null when binary has them.
+// corners are read when `binary` holds their ids only (LeafData::ids_only),
+// for vertex packs and for the boxes of slices of oversized leaves; null
+// when binary has them (otherwise std::invalid_argument).
 template <int Width>
 WideBvh<Width> collapse_to_wide(const Bvh2& binary, WideLeaves leaves, float traversal_cost, float triangle_cost,
                                 WideShape& shape, unsigned threads = 1, const TriangleMesh* mesh = nullptr);

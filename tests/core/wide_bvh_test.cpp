@@ -162,7 +162,8 @@ TEST(WideBvhCollapse, GatheredShapeEqualsAWalkOverTheTree) {
 
 // A BVH2 that keeps its triangles' ids only (the wide builds' input)
 // collapses, with the mesh for the corners, into the tree a BVH2 with its
-// own corner copy gives, block for block; without the mesh it is refused.
+// own corner copy gives, block for block; without the mesh it is refused
+// (index packs too: the boxes of an oversized leaf's slices need corners).
 TEST(WideBvhCollapse, IdsOnlyBvh2ReadsTheMeshCorners) {
   const TriangleMesh mesh = gen::clustered_triangles(70000, 9);  // above the parallel passes' threshold
   for (const unsigned threads : {1u, 2u}) {
@@ -184,9 +185,8 @@ TEST(WideBvhCollapse, IdsOnlyBvh2ReadsTheMeshCorners) {
       const WideBvh<8> b = bvh::collapse_to_wide<8>(ids_only, bvh::WideLeaves::vertex_packs, 1, 1, shape_b, 1, &mesh);
       ASSERT_EQ(a.blocks.size(), b.blocks.size()) << what;
       EXPECT_EQ(std::memcmp(a.blocks.data(), b.blocks.data(), a.blocks.size() * sizeof(a.blocks[0])), 0) << what;
-      EXPECT_THROW(bvh::collapse_to_wide<8>(ids_only, bvh::WideLeaves::vertex_packs, 1, 1, shape_b),
-                   std::invalid_argument)
-          << what;
+      for (const bvh::WideLeaves leaves : {bvh::WideLeaves::vertex_packs, bvh::WideLeaves::index_packs})
+        EXPECT_THROW(bvh::collapse_to_wide<8>(ids_only, leaves, 1, 1, shape_b), std::invalid_argument) << what;
     }
   }
 }
