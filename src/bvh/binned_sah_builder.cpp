@@ -247,13 +247,17 @@ class SahSplitPolicy {
  private:
   void fill_bins(std::span<const BuildPrimitive> primitives, const Binning& binning, bool parallel,
                  NodeBins& bins) const {
-    bins.reset(binning.bins);
     if (!parallel || primitives.size() <= kParallelPassThreshold) {
+      bins.reset(binning.bins);
       bins.add(primitives, binning);
       return;
     }
+    // Value-initialised, then reset: chunked_reduce copies whole NodeBins,
+    // the bins past binning.bins included.
+    NodeBins empty{};
+    empty.reset(binning.bins);
     bins = chunked_reduce(
-        primitives.size(), kParallelChunk, bins,
+        primitives.size(), kParallelChunk, empty,
         [&](NodeBins& part, std::size_t begin, std::size_t end) {
           part.add(primitives.subspan(begin, end - begin), binning);
         },
