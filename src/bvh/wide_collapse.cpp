@@ -212,7 +212,8 @@ class WideCollapser {
   TriangleVertices corners(std::uint32_t i) const {
     if (mesh_ == nullptr) return binary_.triangles[i];
     const std::size_t count = binary_.triangle_ids.size();
-    if (i + 2 * kPrefetchAhead < count) __builtin_prefetch(&mesh_->indices[binary_.triangle_ids[i + 2 * kPrefetchAhead]]);
+    if (i + 2 * kPrefetchAhead < count)
+      __builtin_prefetch(&mesh_->indices[binary_.triangle_ids[i + 2 * kPrefetchAhead]]);
     if (i + kPrefetchAhead < count)
       for (const std::uint32_t vertex : mesh_->indices[binary_.triangle_ids[i + kPrefetchAhead]])
         __builtin_prefetch(&mesh_->positions[vertex]);
