@@ -30,8 +30,4 @@ std::vector<BuildPrimitive> make_build_primitives(const TriangleMesh& mesh);
 // index as triangle_id.
 std::vector<BuildPrimitive> make_build_primitives(std::span<const Aabb> boxes);
 
-// Fills bvh.triangles and bvh.triangle_ids from the builder's final primitive
-// order, which is the leaf order.
-void store_leaf_triangles(const TriangleMesh& mesh, std::span<const BuildPrimitive> leaf_order, Bvh2& bvh);
-
 }  // namespace rtaccel::bvh

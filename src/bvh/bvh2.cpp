@@ -66,16 +66,6 @@ std::vector<BuildPrimitive> make_build_primitives(std::span<const Aabb> boxes) {
   return primitives;
 }
 
-void store_leaf_triangles(const TriangleMesh& mesh, std::span<const BuildPrimitive> leaf_order, Bvh2& bvh) {
-  resize_on_huge_pages(bvh.triangles, leaf_order.size());
-  resize_on_huge_pages(bvh.triangle_ids, leaf_order.size());
-  for (std::size_t i = 0; i < leaf_order.size(); ++i) {
-    const std::uint32_t id = leaf_order[i].triangle_id;
-    bvh.triangles[i] = mesh.vertices(id);
-    bvh.triangle_ids[i] = id;
-  }
-}
-
 Bvh2Shape measure_shape(const Bvh2& bvh, float traversal_cost, float triangle_cost) {
   Bvh2Shape shape;
   if (bvh.nodes.empty()) return shape;

@@ -56,7 +56,7 @@ class WideCollapsePlan {
   // pays for either way, so it is weighed against its children alone).
   bool root_is_leaf() const {
     const PlannedNode& root = nodes_[0];
-    if (binary_.nodes[0].is_leaf() || root.triangles <= kPackWidth) return true;
+    if (always_leaf(0)) return true;
     int unused = 0;
     return root.leaf && leaf_cost(0) <= pair_cost(0, root.slots, unused);
   }
@@ -80,6 +80,13 @@ class WideCollapsePlan {
     std::uint8_t slots;  // the most children the subtree can fill, at most Width
     bool leaf;
   };
+
+  // A BVH2 leaf, or a subtree that fits one pack, is one leaf, always: the
+  // binary tree's extra boxes would cost more SIMD box tests than the lanes
+  // they save. (Needs the node's triangle count planned.)
+  bool always_leaf(std::uint32_t node) const {
+    return binary_.nodes[node].is_leaf() || nodes_[node].triangles <= kPackWidth;
+  }
 
   float leaf_cost(std::uint32_t node) const {
     const std::uint32_t packs = (nodes_[node].triangles + kPackWidth - 1) / kPackWidth;
@@ -169,9 +176,7 @@ class WideCollapsePlan {
       planned.first = left.first;
       planned.slots = std::uint8_t(std::min(Width, int(left.slots) + int(right.slots)));
     }
-    // A subtree that fits one pack is one leaf, always: the binary tree's
-    // extra boxes would cost more SIMD box tests than the lanes they save.
-    if (node.is_leaf() || planned.triangles <= kPackWidth) {
+    if (always_leaf(i)) {
       planned.leaf = true;
       planned.slots = 1;
       planned.forest.fill(leaf_cost(i));

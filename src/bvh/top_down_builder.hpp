@@ -341,16 +341,12 @@ class TopDownBuild {
   bool parallel_;
 };
 
-// The valid triangles' leaf data in leaf order (their ids, and with
-// corners_and_ids their corners), spread across threads when `parallel`:
-// the same as store_leaf_triangles.
+// Fills bvh.triangle_ids (and with corners_and_ids bvh.triangles) from the
+// builder's final primitive order, which is the leaf order, spread across
+// threads when `parallel` and large.
 inline void store_leaf_order(const TriangleMesh& mesh, std::span<const BuildPrimitive> leaf_order, bool parallel,
                              Bvh2& bvh, LeafData leaf_data = LeafData::corners_and_ids) {
   const bool corners = leaf_data == LeafData::corners_and_ids;
-  if (corners && (!parallel || leaf_order.size() <= kParallelPassThreshold)) {
-    store_leaf_triangles(mesh, leaf_order, bvh);
-    return;
-  }
   if (corners) resize_on_huge_pages(bvh.triangles, leaf_order.size());
   resize_on_huge_pages(bvh.triangle_ids, leaf_order.size());
   const auto store = [&](std::size_t, std::size_t begin, std::size_t end) {
