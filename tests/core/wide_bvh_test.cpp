@@ -191,6 +191,54 @@ TEST(WideBvhCollapse, IdsOnlyBvh2ReadsTheMeshCorners) {
   }
 }
 
+// A large tree's collapse is planned on several threads: every thread
+// count must give the serial collapse's tree, block for block, with the
+// same statistics and SAH cost, in both leaf layouts, and with leaves too
+// large for one reference (max_depth) among them.
+template <int Width>
+void expect_same_tree_for_every_thread_count(const bvh::Bvh2& binary, bvh::WideLeaves leaves,
+                                             const std::string& what) {
+  bvh::WideShape serial_shape;
+  const WideBvh<Width> serial = bvh::collapse_to_wide<Width>(binary, leaves, 1, 1, serial_shape, 1);
+  for (const unsigned threads : {2u, 3u, 4u}) {
+    const std::string where = what + " width " + std::to_string(Width) + " threads " + std::to_string(threads);
+    bvh::WideShape shape;
+    const WideBvh<Width> wide = bvh::collapse_to_wide<Width>(binary, leaves, 1, 1, shape, threads);
+    ASSERT_EQ(wide.blocks.size(), serial.blocks.size()) << where;
+    EXPECT_EQ(std::memcmp(wide.blocks.data(), serial.blocks.data(), wide.blocks.size() * sizeof(wide.blocks[0])), 0)
+        << where;
+    EXPECT_EQ(wide.node_blocks, serial.node_blocks) << where;
+    EXPECT_EQ(wide.pack_count, serial.pack_count) << where;
+    EXPECT_EQ(wide.triangle_references, serial.triangle_references) << where;
+    EXPECT_EQ(wide.max_depth, serial.max_depth) << where;
+    EXPECT_EQ(shape.leaves, serial_shape.leaves) << where;
+    EXPECT_EQ(shape.leaf_triangles, serial_shape.leaf_triangles) << where;
+    EXPECT_EQ(shape.max_leaf_triangles, serial_shape.max_leaf_triangles) << where;
+    EXPECT_EQ(shape.sah_cost, serial_shape.sah_cost) << where;
+  }
+  // And the serial tree is what a walk over it finds.
+  const bvh::WideShape walked = bvh::measure_wide_shape(serial, 1, 1);
+  EXPECT_EQ(walked.leaves, serial_shape.leaves) << what;
+  EXPECT_EQ(walked.leaf_triangles, binary.triangle_ids.size()) << what;
+  EXPECT_EQ(walked.sah_cost, serial_shape.sah_cost) << what;
+}
+
+TEST(WideBvhCollapse, EveryThreadCountGivesTheSerialTree) {
+  const TriangleMesh mesh = gen::clustered_triangles(70000, 5);
+  for (const unsigned max_depth : {64u, 7u}) {  // 7: leaves of about 550 triangles, sliced
+    BuildOptions options;
+    options.max_depth = max_depth;
+    for (const bool morton : {false, true}) {
+      const bvh::Bvh2 binary = morton ? bvh::MortonBuilder(options, 8).build(mesh)
+                                      : bvh::BinnedSahBuilder(options, bvh::kPackWidth).build(mesh);
+      const std::string what = std::string(morton ? "morton" : "sah") + " max_depth " + std::to_string(max_depth);
+      expect_same_tree_for_every_thread_count<8>(binary, bvh::WideLeaves::vertex_packs, what + " vertex packs");
+      expect_same_tree_for_every_thread_count<8>(binary, bvh::WideLeaves::index_packs, what + " index packs");
+      expect_same_tree_for_every_thread_count<4>(binary, bvh::WideLeaves::vertex_packs, what + " vertex packs");
+    }
+  }
+}
+
 TEST(WideBvhCollapse, OversizedLeavesBecomeSubtrees) {
   // max_depth 1: the BVH2 has leaves of about 1,500 triangles, beyond one
   // leaf reference's 16 packs, so the collapse nests nodes over slices.
