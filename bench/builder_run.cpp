@@ -10,6 +10,7 @@
 #include "bench/clock.hpp"
 #include "bench/embree_tracer.hpp"
 #include "bench/line_chart.hpp"
+#include "bench/svg_chart.hpp"
 #include "bench/number_format.hpp"
 #include "bench/text_table.hpp"
 #include "rtaccel/gen/ray_generators.hpp"
@@ -106,12 +107,12 @@ LineChart pareto_chart(const Json& entry) {
   chart.title = entry["scene"].get<std::string>() + ": build time against trace time (lower left is better)";
   chart.x_label = "build ms (" + std::to_string(build_threads) + " threads)";
   chart.y_label = "ns per " + entry["kind"].get<std::string>() + " ray (" + std::to_string(threads) + " threads)";
-  const render::Rgb8 colours[] = {{31, 119, 180}, {44, 160, 44}, {255, 127, 14}, {214, 39, 40}, {148, 103, 189}};
-  std::size_t c = 0;
+  // The report's palette: a colour for each of its ten first series, so
+  // every builder and Embree quality has its own.
   for (const Json& contender : entry["contenders"]) {
     ChartSeries series;
     series.name = contender["name"].get<std::string>();
-    series.colour = colours[c++ % std::size(colours)];
+    series.colour = series_colour(chart.series.size());
     series.markers = true;
     series.x = {contender["build_ms"][std::to_string(build_threads)].get<double>()};
     series.y = {contender["trace_ns_per_ray"].get<double>()};

@@ -74,6 +74,16 @@ TEST(Builders, EveryContenderOnEveryThreadCount) {
       EXPECT_DOUBLE_EQ(row["bytes_per_triangle"].get<double>(), bytes / double(mesh.triangle_count())) << name;
     }
   }
+  // The chart gives every contender a point of its own colour.
+  const bench::LineChart chart = bench::pareto_chart(entry);
+  ASSERT_EQ(chart.series.size(), names.size());
+  for (std::size_t a = 0; a < chart.series.size(); ++a) {
+    EXPECT_EQ(chart.series[a].name, names[a]);
+    for (std::size_t b = 0; b < a; ++b) {
+      const rtaccel::render::Rgb8 x = chart.series[a].colour, y = chart.series[b].colour;
+      EXPECT_FALSE(x.r == y.r && x.g == y.g && x.b == y.b) << names[a] << " and " << names[b] << " share a colour";
+    }
+  }
   const std::string text = bench::format_table(result);
   EXPECT_NE(text.find("builders, trace on 2 threads"), std::string::npos);
   EXPECT_NE(bench::format_report(result).find("## Builders"), std::string::npos);
