@@ -23,6 +23,7 @@ add_library(rtaccel
   bvh/bvh2_accelerator.cpp
   bvh/wide_bvh.cpp
   bvh/wide_collapse.cpp
+  bvh/wide_shape.cpp
   bvh/wide_accelerator.cpp
   bvh/wide_serialize.cpp
   bvh/wide_kernel_portable.cpp

@@ -17,16 +17,16 @@ void advise_huge_pages(void* data, std::size_t bytes);
 
 // reserve(count), the new storage advised before anything is written to it
 // (resize and push_back after it then fault huge pages in).
-template <class T>
-void reserve_on_huge_pages(std::vector<T>& array, std::size_t count) {
+template <class T, class Allocator>
+void reserve_on_huge_pages(std::vector<T, Allocator>& array, std::size_t count) {
   if (count <= array.capacity()) return;
   array.reserve(count);
   advise_huge_pages(array.data() + array.size(), (array.capacity() - array.size()) * sizeof(T));
 }
 
 // resize(count) onto advised storage.
-template <class T>
-void resize_on_huge_pages(std::vector<T>& array, std::size_t count) {
+template <class T, class Allocator>
+void resize_on_huge_pages(std::vector<T, Allocator>& array, std::size_t count) {
   reserve_on_huge_pages(array, count);
   array.resize(count);
 }

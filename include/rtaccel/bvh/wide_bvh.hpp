@@ -10,8 +10,11 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <new>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "rtaccel/bvh/bvh2.hpp"
@@ -112,6 +115,29 @@ WideIsa resolve_wide_isa(const std::string& name);
 // loaded one is checked against this (wide_serialize.hpp).
 inline constexpr int kWideStackLevels = 96;
 
+// std::allocator, except that growing a vector leaves trivial elements
+// unwritten instead of zeroing them: the collapse sizes the whole tree's
+// blocks, then its threads write (and first touch) their own parts; zeroing
+// them first would be one thread's pass over all of it.
+template <class T>
+struct BlockAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = BlockAllocator<U>;
+  };
+  BlockAllocator() = default;
+  template <class U>
+  BlockAllocator(const BlockAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* at) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(at)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* at, Args&&... args) {
+    ::new (static_cast<void*>(at)) U(std::forward<Args>(args)...);
+  }
+};
+
 template <int Width>
 struct WideBvh {
   // Nodes and packs share one array of 32-byte blocks, in depth-first
@@ -125,7 +151,9 @@ struct WideBvh {
   static constexpr std::uint32_t kNodeBlocks = sizeof(WideNode<Width>) / sizeof(Block);
   static constexpr std::uint32_t kPackBlocks = sizeof(TrianglePack) / sizeof(Block);
 
-  std::vector<Block> blocks;               // empty for an empty mesh
+  // Growing the array leaves the new blocks unwritten (BlockAllocator):
+  // whoever sizes it writes every byte of every block.
+  std::vector<Block, BlockAllocator<Block>> blocks;  // empty for an empty mesh
   std::vector<std::uint32_t> node_blocks;  // every node's first block, in order (for statistics)
   WideLeaves leaves = WideLeaves::vertex_packs;
   // index_packs: the mesh the ids index, not owned (the accelerator keeps it
