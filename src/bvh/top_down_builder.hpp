@@ -109,8 +109,10 @@ T chunked_reduce(std::size_t count, std::size_t chunk_size, const T& identity, A
 // threads (for_each_chunk) in chunks of kParallelChunk; below it the pass is
 // too short to share. On uniform:1000000 with 2 threads, thresholds from 16k
 // to 256k (and task thresholds from 1k to 16k, below) built equally fast
-// within the noise of a shared 2-core machine.
-inline constexpr std::size_t kParallelPassThreshold = std::size_t{1} << 16;
+// within the noise of a shared 2-core machine; on armadillo (52k triangles,
+// whose root sat below 64k) 16k built bvh8 in 0.97x the time of 64k, and
+// bunny00, refined_elephant and the 1M soups the same.
+inline constexpr std::size_t kParallelPassThreshold = std::size_t{1} << 14;
 inline constexpr std::size_t kParallelChunk = std::size_t{1} << 14;
 
 // make_build_primitives over the arena's threads where `parallel` and the

@@ -31,7 +31,7 @@ Bvh2 build_tree(Kind kind, const TriangleMesh& mesh, unsigned threads, BuildOpti
 }
 
 // More triangles than the builders' parallel thresholds (tasks from 4096
-// primitives, chunked passes from 65536), clustered so that splits are
+// primitives, chunked passes from 16384), clustered so that splits are
 // uneven, plus a pile of one triangle repeated (the coincident-centroid
 // halving, with its bounds scan) and a few unhittable triangles, some among
 // the first ones (the parallel set-up closes the gaps they leave).
