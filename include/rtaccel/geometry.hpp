@@ -144,7 +144,7 @@ struct TraceableRay {
   Ray ray;
   float t_scale = 1.0f;  // caller's t = traced t * t_scale
 
-  explicit TraceableRay(const Ray& input) : ray(input) {
+  [[gnu::always_inline]] explicit TraceableRay(const Ray& input) : ray(input) {
     ray.tmax = std::min(ray.tmax, std::numeric_limits<float>::max());  // NaN stays NaN
     ray.tmin = std::max(ray.tmin, -std::numeric_limits<float>::max());
     // The common case, checked inline because every query pays for it: no

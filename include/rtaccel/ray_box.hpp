@@ -18,7 +18,7 @@ struct BoxTestRay {
   // Offsets into a box stored as {min.x, min.y, min.z, max.x, max.y, max.z}.
   int near_x, near_y, near_z, far_x, far_y, far_z;
 
-  explicit BoxTestRay(const Ray& ray)
+  [[gnu::always_inline]] explicit BoxTestRay(const Ray& ray)
       : org(ray.org),
         inv_dir(1.0f / ray.dir.x, 1.0f / ray.dir.y, 1.0f / ray.dir.z),
         near_x(std::signbit(ray.dir.x) ? 3 : 0),

@@ -124,7 +124,7 @@ struct WatertightTest {
     float shear_x, shear_y, scale_z;
 
     RayData() = default;  // uninitialized: for kernels that prepare it lazily
-    explicit RayData(const Ray& ray) : org(ray.org) {
+    [[gnu::always_inline]] explicit RayData(const Ray& ray) : org(ray.org) {
       const Vec3f d = ray.dir;
       const float ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
       kz = (ax >= ay && ax >= az) ? 0 : (ay >= az ? 1 : 2);
